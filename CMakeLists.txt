@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.25)
+project(lookaround VERSION 0.1.0 DESCRIPTION "Learning where to look: active observation completion"
+        LANGUAGES CXX)
+
+option(LOOKAROUND_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(LOOKAROUND_BUILD_EXAMPLES "Build the examples and command-line programs" ${PROJECT_IS_TOP_LEVEL})
+option(LOOKAROUND_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark)" OFF)
+option(LOOKAROUND_WITH_HDF5 "Build and test the HDF5 dataset adapter" OFF)
+option(LOOKAROUND_WITH_OPENCV "Build and test the OpenCV adapter" OFF)
+option(LOOKAROUND_WITH_MPI "Build and test the MPI adapter" OFF)
+option(LOOKAROUND_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(lookaroundWarnings)
+
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # Training code is unusable without optimisation; default to an optimised build.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(LOOKAROUND_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+# The library: headers only.
+add_library(lookaround INTERFACE)
+add_library(lookaround::lookaround ALIAS lookaround)
+target_include_directories(lookaround INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(lookaround INTERFACE cxx_std_20)
+target_link_libraries(lookaround INTERFACE Eigen3::Eigen Threads::Threads)
+
+install(TARGETS lookaround EXPORT lookaroundTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lookaroundTargets NAMESPACE lookaround::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lookaround)
+configure_package_config_file(cmake/lookaroundConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/lookaroundConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lookaround)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/lookaroundConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/lookaroundConfig.cmake
+              ${PROJECT_BINARY_DIR}/lookaroundConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lookaround)
+
+# Optional adapters: each its own INTERFACE target, header and option.
+if(LOOKAROUND_WITH_HDF5)
+  enable_language(C)  # FindHDF5 probes the C compiler
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  add_library(lookaround_hdf5 INTERFACE)
+  add_library(lookaround::hdf5 ALIAS lookaround_hdf5)
+  target_link_libraries(lookaround_hdf5 INTERFACE lookaround hdf5::hdf5)
+endif()
+
+if(LOOKAROUND_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(LOOKAROUND_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LOOKAROUND_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,83 @@
+// Viewgrid transforms: uint8 -> scalar preprocessing with a per-channel mean, the per-channel
+// mean itself, and the azimuth roll (the paper's Delta_0) that puts ground truth in the agent's
+// frame.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+
+#include "lookaround/viewgrid/viewgrid_batch.hpp"
+
+namespace lookaround {
+
+/// Per-channel mean of all pixels of a uint8 batch, in [0, 255].
+template <ViewgridGeometry G>
+std::array<double, G::channels> channel_mean(const ViewgridBatch<G, std::uint8_t>& batch) {
+  std::array<double, G::channels> mean{};
+  if (batch.empty()) return mean;
+  std::array<std::uint64_t, G::channels> sum{};
+  const std::uint8_t* p = batch.data();
+  for (std::size_t i = 0; i < batch.size() * G::views; ++i)
+    for (int c = 0; c < G::channels; ++c)
+      for (int k = 0; k < G::pixels; ++k) sum[static_cast<std::size_t>(c)] += *p++;
+  const double n = static_cast<double>(batch.size()) * G::views * G::pixels;
+  for (int c = 0; c < G::channels; ++c)
+    mean[static_cast<std::size_t>(c)] = static_cast<double>(sum[static_cast<std::size_t>(c)]) / n;
+  return mean;
+}
+
+/// (x - mean_c) / 255, the published input scaling: roughly [-1, 1].
+template <class Scalar, ViewgridGeometry G>
+ViewgridBatch<G, Scalar> preprocess(const ViewgridBatch<G, std::uint8_t>& batch,
+                                    const std::array<double, G::channels>& mean) {
+  ViewgridBatch<G, Scalar> out(batch.size());
+  const std::uint8_t* src = batch.data();
+  Scalar* dst = out.data();
+  for (std::size_t i = 0; i < batch.size() * G::views; ++i)
+    for (int c = 0; c < G::channels; ++c) {
+      const double m = mean[static_cast<std::size_t>(c)];
+      for (int k = 0; k < G::pixels; ++k)
+        *dst++ = static_cast<Scalar>((static_cast<double>(*src++) - m) / 255.0);
+    }
+  return out;
+}
+
+/// The inverse of preprocess, clamped and rounded to uint8 (for pictures).
+template <ViewgridGeometry G, class Scalar>
+ViewgridBatch<G, std::uint8_t> deprocess(const ViewgridBatch<G, Scalar>& batch,
+                                         const std::array<double, G::channels>& mean) {
+  ViewgridBatch<G, std::uint8_t> out(batch.size());
+  const Scalar* src = batch.data();
+  std::uint8_t* dst = out.data();
+  for (std::size_t i = 0; i < batch.size() * G::views; ++i)
+    for (int c = 0; c < G::channels; ++c)
+      for (int k = 0; k < G::pixels; ++k) {
+        double v = static_cast<double>(*src++) * 255.0 + mean[static_cast<std::size_t>(c)];
+        v = v < 0 ? 0 : (v > 255 ? 255 : v);
+        *dst++ = static_cast<std::uint8_t>(v + 0.5);
+      }
+  return out;
+}
+
+/// Rolls one viewgrid by the start azimuth: out[e][a] = in[e][(a + start_azimuth) mod M], so that
+/// azimuth 0 of `out` is the first glimpse's azimuth. `in` and `out` must not alias.
+template <ViewgridGeometry G, class Scalar>
+void roll_azimuth(const Scalar* in, int start_azimuth, Scalar* out) {
+  if (in == out) throw std::invalid_argument("roll_azimuth: input and output alias");
+  const int shift = ((start_azimuth % G::azimuths) + G::azimuths) % G::azimuths;
+  for (int e = 0; e < G::elevations; ++e)
+    for (int a = 0; a < G::azimuths; ++a) {
+      const Scalar* src = in + G::view_index(e, (a + shift) % G::azimuths) * G::view_size;
+      Scalar* dst = out + G::view_index(e, a) * G::view_size;
+      for (int k = 0; k < G::view_size; ++k) dst[k] = src[k];
+    }
+}
+
+/// Azimuth index in the agent's frame of an absolute azimuth, given the start azimuth.
+template <ViewgridGeometry G>
+constexpr int agent_azimuth(int absolute_azimuth, int start_azimuth) {
+  return ((absolute_azimuth - start_azimuth) % G::azimuths + G::azimuths) % G::azimuths;
+}
+
+}  // namespace lookaround

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs what lookaround needs to build, test and run its examples on Debian 12.
+# Runs apt-get directly as root, through sudo otherwise.
+set -euo pipefail
+packages=(
+  cmake g++ make              # the toolchain
+  libeigen3-dev               # the one dependency of the library
+  catch2                      # tests
+  libstb-dev                  # PNG/JPEG in and out (examples, data tools)
+  libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
+  libbenchmark-dev            # benchmarks (optional)
+)
+as_root=()
+[ "$(id -u)" -eq 0 ] || as_root=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup-debian: installing ${missing[*]}"
+  "${as_root[@]}" apt-get update -qq
+  "${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup-debian: all packages present"
+fi

@@ -1,0 +1,19 @@
+# The consumer test: install the package into a temporary prefix, then configure, build and run a
+# small downstream project against it with find_package(lookaround).
+set(prefix ${CMAKE_CURRENT_BINARY_DIR}/prefix)
+set(build ${CMAKE_CURRENT_BINARY_DIR}/build)
+add_test(NAME consumer.install
+         COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${prefix})
+add_test(NAME consumer.configure
+         COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/project -B ${build}
+                 -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release
+                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+add_test(NAME consumer.build COMMAND ${CMAKE_COMMAND} --build ${build})
+add_test(NAME consumer.run COMMAND ${build}/consumer)
+set_tests_properties(consumer.install PROPERTIES FIXTURES_SETUP consumer_installed)
+set_tests_properties(consumer.configure PROPERTIES FIXTURES_REQUIRED consumer_installed
+                     FIXTURES_SETUP consumer_configured)
+set_tests_properties(consumer.build PROPERTIES FIXTURES_REQUIRED consumer_configured
+                     FIXTURES_SETUP consumer_built TIMEOUT 300)
+set_tests_properties(consumer.run PROPERTIES FIXTURES_REQUIRED consumer_built
+                     PASS_REGULAR_EXPRESSION "consumer ok")
