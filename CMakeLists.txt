@@ -60,6 +60,7 @@ if(LOOKAROUND_WITH_HDF5)
 endif()
 
 if(LOOKAROUND_BUILD_EXAMPLES)
+  add_subdirectory(apps)
   add_subdirectory(examples)
 endif()
 if(LOOKAROUND_BUILD_TESTS)

@@ -4,22 +4,27 @@ include(Catch)
 # One Catch2 main for every test program, compiled once.
 add_library(lookaround_catch_main STATIC catch_main.cpp)
 target_link_libraries(lookaround_catch_main PUBLIC Catch2::Catch2 lookaround::lookaround)
+target_include_directories(lookaround_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 lookaround_warnings(lookaround_catch_main)
 
-# lookaround_add_test(name src...): one test program per library folder, each TEST_CASE a CTest.
+# lookaround_add_test(name src... [LIBS lib...]): one test program per library folder; each
+# TEST_CASE becomes a CTest. Fixtures live in tests/fixtures/ (LOOKAROUND_FIXTURES_DIR).
 function(lookaround_add_test name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE lookaround_catch_main)
+  cmake_parse_arguments(arg "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE lookaround_catch_main ${arg_LIBS})
   target_compile_definitions(${name} PRIVATE
     LOOKAROUND_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
   lookaround_warnings(${name})
   catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 300)
 endfunction()
 
-lookaround_add_test(test_geometry geometry/test_geometry.cpp geometry/test_action_space.cpp)
-lookaround_add_test(test_viewgrid viewgrid/test_viewgrid_batch.cpp viewgrid/test_transforms.cpp)
-lookaround_add_test(test_env env/test_look_around_env.cpp)
-lookaround_add_test(test_data data/test_dataset.cpp)
-
-add_subdirectory(compile_fail)
-add_subdirectory(consumer)
+# Every folder with a CMakeLists.txt holds the tests of the library folder of the same name.
+file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+     ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT children)
+foreach(child IN LISTS children)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+    add_subdirectory(${child})
+  endif()
+endforeach()

@@ -2,6 +2,7 @@
 // under lookaround/adapters/ and are not included here.
 #pragma once
 
+#include "lookaround/core/parallel.hpp"
 #include "lookaround/core/random.hpp"
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/env/look_around_env.hpp"

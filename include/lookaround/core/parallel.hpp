@@ -1,0 +1,145 @@
+// parallel_for: split an index range into one contiguous chunk per worker thread. The split
+// depends only on the range and the thread count, so results are reproducible for a given count.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace lookaround {
+
+namespace detail {
+// A fixed pool of workers that run one job (a chunked range) at a time; the caller runs chunk 0.
+class WorkerPool {
+ public:
+  explicit WorkerPool(int threads) { resize(threads); }
+  ~WorkerPool() { stop(); }
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  int size() const { return static_cast<int>(workers_.size()) + 1; }
+
+  void resize(int threads) {
+    stop();
+    stopping_ = false;
+    for (int k = 1; k < std::max(1, threads); ++k) workers_.emplace_back([this, k] { loop(k); });
+  }
+
+  // Runs job(chunk) for chunk = 0 .. size()-1, chunk 0 on the calling thread.
+  void run(const std::function<void(int)>& job) {
+    std::unique_lock lock(job_mutex_);  // one job at a time; nested calls run serially
+    {
+      std::lock_guard g(m_);
+      job_ = &job;
+      pending_ = size() - 1;
+      error_ = nullptr;
+      ++generation_;
+    }
+    cv_.notify_all();
+    std::exception_ptr mine;
+    try {
+      job(0);
+    } catch (...) {
+      mine = std::current_exception();
+    }
+    std::unique_lock g(m_);
+    done_.wait(g, [this] { return pending_ == 0; });
+    job_ = nullptr;
+    if (mine) std::rethrow_exception(mine);
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void loop(int chunk) {
+    unsigned long seen = 0;
+    for (;;) {
+      const std::function<void(int)>* job;
+      {
+        std::unique_lock g(m_);
+        cv_.wait(g, [&] { return stopping_ || generation_ != seen; });
+        if (stopping_) return;
+        seen = generation_;
+        job = job_;
+      }
+      try {
+        (*job)(chunk);
+      } catch (...) {
+        std::lock_guard g(m_);
+        if (!error_) error_ = std::current_exception();
+      }
+      std::lock_guard g(m_);
+      if (--pending_ == 0) done_.notify_one();
+    }
+  }
+  void stop() {
+    {
+      std::lock_guard g(m_);
+      stopping_ = true;
+    }
+    cv_.notify_all();
+    for (auto& w : workers_) w.join();
+    workers_.clear();
+  }
+
+  std::vector<std::thread> workers_;
+  std::mutex m_, job_mutex_;
+  std::condition_variable cv_, done_;
+  const std::function<void(int)>* job_ = nullptr;
+  int pending_ = 0;
+  unsigned long generation_ = 0;
+  bool stopping_ = false;
+  std::exception_ptr error_;
+};
+
+inline int default_thread_count() {
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 1 : static_cast<int>(std::min(hw, 2u));
+}
+inline WorkerPool& pool() {
+  static WorkerPool p(default_thread_count());
+  return p;
+}
+inline thread_local bool inside_parallel_region = false;
+}  // namespace detail
+
+/// Number of threads parallel_for uses (default: min(2, hardware threads)).
+inline int thread_count() {
+  return detail::pool().size();
+}
+/// Sets the number of threads (>= 1). Not to be called from inside parallel_for.
+inline void set_thread_count(int threads) {
+  detail::pool().resize(threads);
+}
+
+/// Calls body(begin_k, end_k, k) on contiguous chunks covering [begin, end), one chunk per
+/// thread k. Chunks are empty when the range is shorter than the thread count. A call made
+/// from inside another parallel_for runs serially as a single chunk.
+template <class Body>
+void parallel_for(std::ptrdiff_t begin, std::ptrdiff_t end, Body&& body) {
+  const std::ptrdiff_t n = std::max<std::ptrdiff_t>(0, end - begin);
+  if (detail::inside_parallel_region || thread_count() == 1 || n <= 1) {
+    body(begin, begin + n, 0);
+    return;
+  }
+  const int parts = thread_count();
+  const std::function<void(int)> job = [&](int k) {
+    const std::ptrdiff_t lo = begin + n * k / parts, hi = begin + n * (k + 1) / parts;
+    detail::inside_parallel_region = true;
+    try {
+      if (lo < hi) body(lo, hi, k);
+    } catch (...) {
+      detail::inside_parallel_region = false;
+      throw;
+    }
+    detail::inside_parallel_region = false;
+  };
+  detail::pool().run(job);
+}
+
+}  // namespace lookaround

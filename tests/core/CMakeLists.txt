@@ -1,0 +1,1 @@
+lookaround_add_test(test_core test_parallel.cpp)

@@ -1,0 +1,1 @@
+lookaround_add_test(test_data test_dataset.cpp)

@@ -1,0 +1,1 @@
+lookaround_add_test(test_env test_look_around_env.cpp)

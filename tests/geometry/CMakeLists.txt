@@ -1,0 +1,1 @@
+lookaround_add_test(test_geometry test_geometry.cpp test_action_space.cpp)

@@ -1,0 +1,1 @@
+lookaround_add_test(test_viewgrid test_viewgrid_batch.cpp test_transforms.cpp)
