@@ -1,0 +1,1 @@
+lookaround_add_test(test_nn test_linear.cpp)
