@@ -9,6 +9,7 @@ option(LOOKAROUND_WITH_HDF5 "Build and test the HDF5 dataset adapter" OFF)
 option(LOOKAROUND_WITH_OPENCV "Build and test the OpenCV adapter" OFF)
 option(LOOKAROUND_WITH_MPI "Build and test the MPI adapter" OFF)
 option(LOOKAROUND_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(LOOKAROUND_NATIVE "Compile our programs for this machine's CPU (-march=native)" ${PROJECT_IS_TOP_LEVEL})
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -23,6 +24,11 @@ endif()
 if(LOOKAROUND_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(LOOKAROUND_NATIVE)
+  # Our tests, examples and benchmarks run where they are built; consumers choose their own flags.
+  add_compile_options(-march=native)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -1,1 +1,3 @@
-lookaround_add_test(test_nn test_linear.cpp)
+# Every test_*.cpp here is part of the nn test program.
+file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+lookaround_add_test(test_nn ${sources})
