@@ -65,6 +65,27 @@ if(LOOKAROUND_WITH_HDF5)
   target_link_libraries(lookaround_hdf5 INTERFACE lookaround hdf5::hdf5)
 endif()
 
+if(LOOKAROUND_WITH_OPENCV)
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+  add_library(lookaround_opencv INTERFACE)
+  add_library(lookaround::opencv ALIAS lookaround_opencv)
+  target_link_libraries(lookaround_opencv INTERFACE lookaround opencv_core opencv_imgproc)
+endif()
+
+# PNG/JPEG in and out (io/png.hpp) through Debian's libstb, which ships the stb implementations
+# compiled: consumers include the headers and link the library, never defining STB_*_IMPLEMENTATION.
+# Not a dependency of the core target; programs that need it check if(TARGET lookaround::stb).
+find_path(LOOKAROUND_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb)
+find_library(LOOKAROUND_STB_LIBRARY stb)
+if(LOOKAROUND_STB_INCLUDE_DIR AND LOOKAROUND_STB_LIBRARY)
+  add_library(lookaround_stb INTERFACE)
+  add_library(lookaround::stb ALIAS lookaround_stb)
+  target_include_directories(lookaround_stb SYSTEM INTERFACE ${LOOKAROUND_STB_INCLUDE_DIR})
+  target_link_libraries(lookaround_stb INTERFACE lookaround ${LOOKAROUND_STB_LIBRARY})
+else()
+  message(STATUS "lookaround: libstb not found (libstb-dev): PNG/JPEG programs and tests are skipped")
+endif()
+
 if(LOOKAROUND_BUILD_EXAMPLES)
   add_subdirectory(apps)
   add_subdirectory(examples)

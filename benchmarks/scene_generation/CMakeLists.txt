@@ -1,0 +1,3 @@
+add_executable(lookaround_bench_scene_generation scene_generation.cpp)
+target_link_libraries(lookaround_bench_scene_generation PRIVATE lookaround::lookaround)
+lookaround_warnings(lookaround_bench_scene_generation)

@@ -1,0 +1,144 @@
+// PNG out and PNG/JPEG in for Images, viewgrids and panoramas, through stb_image and
+// stb_image_write (link lookaround::stb; Debian's libstb ships the implementations compiled),
+// and a small bitmap font for labels (stb_easy_font, header-only).
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <stb_easy_font.h>
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include "lookaround/io/image.hpp"
+
+namespace lookaround {
+
+/// Largest image read_image decodes, in pixels (SUN360's full panoramas are 9104 x 4552).
+inline constexpr std::uint64_t max_image_pixels = std::uint64_t{1} << 28;
+
+/// `img` encoded as PNG bytes.
+inline std::vector<std::uint8_t> encode_png(const Image& img) {
+  img.validate("encode_png");
+  if (img.empty()) throw std::invalid_argument("encode_png: the image is empty");
+  std::vector<std::uint8_t> out;
+  auto sink = [](void* ctx, void* data, int size) {
+    auto* v = static_cast<std::vector<std::uint8_t>*>(ctx);
+    const auto* p = static_cast<const std::uint8_t*>(data);
+    v->insert(v->end(), p, p + size);
+  };
+  if (!stbi_write_png_to_func(sink, &out, img.width, img.height, img.channels, img.pixels.data(),
+                              img.width * img.channels))
+    throw std::runtime_error("encode_png: stb_image_write failed");
+  return out;
+}
+
+/// Writes `img` as a PNG file (through a temporary file renamed into place).
+inline void write_png(const std::filesystem::path& path, const Image& img) {
+  const std::vector<std::uint8_t> bytes = encode_png(img);
+  std::filesystem::path tmp = path;
+  tmp += ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("write_png: cannot create " + tmp.string());
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw std::runtime_error("write_png: write error on " + tmp.string());
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw std::runtime_error("write_png: cannot write " + path.string() + ": " + ec.message());
+}
+
+/// Decodes PNG, JPEG (baseline and progressive), BMP, TGA, GIF (first frame) or PNM bytes.
+/// `channels` 0 keeps the file's channel count; 1 to 4 converts. `what` names the source in errors.
+inline Image decode_image(const std::uint8_t* data, std::size_t size, int channels = 0,
+                          const std::string& what = "image") {
+  if (channels < 0 || channels > 4)
+    throw std::invalid_argument("decode_image: channels must be 0 to 4, got " +
+                                std::to_string(channels));
+  if (size == 0 || size > static_cast<std::size_t>(INT32_MAX))
+    throw std::runtime_error("read_image: " + what + ": " +
+                             (size == 0 ? "empty file" : "file too large"));
+  const int n = static_cast<int>(size);
+  int w = 0, h = 0, c = 0;
+  // Look at the header first so that a hostile size cannot make stb allocate gigabytes.
+  if (!stbi_info_from_memory(data, n, &w, &h, &c))
+    throw std::runtime_error("read_image: " + what + ": not a readable image (" +
+                             stbi_failure_reason() + ")");
+  if (w <= 0 || h <= 0 ||
+      static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) > max_image_pixels)
+    throw std::runtime_error("read_image: " + what + ": image of " + std::to_string(w) + " x " +
+                             std::to_string(h) + " pixels is too large");
+  unsigned char* pixels = stbi_load_from_memory(data, n, &w, &h, &c, channels);
+  if (pixels == nullptr)
+    throw std::runtime_error("read_image: " + what + ": cannot decode (" + stbi_failure_reason() +
+                             ")");
+  Image img;
+  img.width = w;
+  img.height = h;
+  img.channels = channels == 0 ? c : channels;
+  img.pixels.assign(pixels, pixels + static_cast<std::size_t>(w) * h * img.channels);
+  stbi_image_free(pixels);
+  return img;
+}
+
+/// Reads an image file (PNG, JPEG, ...; see decode_image). Throws std::runtime_error naming the
+/// file and the reason when it is missing, unreadable, corrupt or too large.
+inline Image read_image(const std::filesystem::path& path, int channels = 0) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("read_image: cannot open " + path.string());
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
+  if (in.bad()) throw std::runtime_error("read_image: read error on " + path.string());
+  return decode_image(bytes.data(), bytes.size(), channels, path.string());
+}
+
+/// Writes one viewgrid of `batch` as a picture of N x M views (see viewgrid_image).
+template <ViewgridGeometry G>
+void write_viewgrid_png(const std::filesystem::path& path,
+                        const ViewgridBatch<G, std::uint8_t>& batch, std::size_t item,
+                        const ViewgridPictureOptions& options = {}) {
+  write_png(path, viewgrid_image(batch, item, options));
+}
+
+/// Writes an equirectangular panorama (an Image; column 0 at azimuth 0, row 0 at the zenith).
+inline void write_panorama_png(const std::filesystem::path& path, const Image& panorama) {
+  write_png(path, panorama);
+}
+
+/// Draws ASCII `text` (newlines allowed) with its top-left corner at (x, y); each font pixel is
+/// `scale` x `scale` image pixels (glyphs are about 6 x 7 font pixels). Clipped to the image.
+inline void draw_text(Image& img, int x, int y, const std::string& text,
+                      const std::vector<std::uint8_t>& colour, int scale = 1) {
+  std::string copy = text;  // stb_easy_font takes a non-const char*
+  std::vector<unsigned char> buffer(300 * (copy.size() + 1));
+  const int quads = stb_easy_font_print(0, 0, copy.data(), nullptr, buffer.data(),
+                                        static_cast<int>(buffer.size()));
+  for (int q = 0; q < quads; ++q) {
+    float lo[2] = {1e9f, 1e9f}, hi[2] = {-1e9f, -1e9f};
+    for (int v = 0; v < 4; ++v) {
+      float p[2];
+      std::memcpy(p, buffer.data() + (4 * q + v) * 16, sizeof p);  // x, y, z float, rgba
+      for (int k = 0; k < 2; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+    }
+    fill_rectangle(img, x + static_cast<int>(lo[0]) * scale, y + static_cast<int>(lo[1]) * scale,
+                   x + static_cast<int>(hi[0]) * scale, y + static_cast<int>(hi[1]) * scale,
+                   colour);
+  }
+}
+
+/// Reads an equirectangular panorama as an RGB Image (JPEG or PNG).
+inline Image read_panorama(const std::filesystem::path& path) {
+  return read_image(path, 3);
+}
+
+}  // namespace lookaround

@@ -1,0 +1,1 @@
+lookaround_add_test(test_scenes test_equirectangular.cpp)
