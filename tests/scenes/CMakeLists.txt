@@ -1,1 +1,1 @@
-lookaround_add_test(test_scenes test_equirectangular.cpp)
+lookaround_add_test(test_scenes test_equirectangular.cpp test_scene_generator.cpp)

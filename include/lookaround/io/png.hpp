@@ -40,23 +40,54 @@ inline std::vector<std::uint8_t> encode_png(const Image& img) {
   return out;
 }
 
-/// Writes `img` as a PNG file (through a temporary file renamed into place).
-inline void write_png(const std::filesystem::path& path, const Image& img) {
-  const std::vector<std::uint8_t> bytes = encode_png(img);
+/// `img` encoded as JPEG bytes of the given quality (1 to 100); alpha is dropped by readers.
+inline std::vector<std::uint8_t> encode_jpeg(const Image& img, int quality = 90) {
+  img.validate("encode_jpeg");
+  if (img.empty()) throw std::invalid_argument("encode_jpeg: the image is empty");
+  std::vector<std::uint8_t> out;
+  auto sink = [](void* ctx, void* data, int size) {
+    auto* v = static_cast<std::vector<std::uint8_t>*>(ctx);
+    const auto* p = static_cast<const std::uint8_t*>(data);
+    v->insert(v->end(), p, p + size);
+  };
+  if (!stbi_write_jpg_to_func(sink, &out, img.width, img.height, img.channels, img.pixels.data(),
+                              std::clamp(quality, 1, 100)))
+    throw std::runtime_error("encode_jpeg: stb_image_write failed");
+  return out;
+}
+
+namespace detail {
+inline void write_file_atomically(const std::filesystem::path& path,
+                                  const std::vector<std::uint8_t>& bytes, const char* who) {
   std::filesystem::path tmp = path;
   tmp += ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("write_png: cannot create " + tmp.string());
+    if (!out) throw std::runtime_error(std::string(who) + ": cannot create " + tmp.string());
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));
     out.close();
-    if (!out) throw std::runtime_error("write_png: write error on " + tmp.string());
+    if (!out) throw std::runtime_error(std::string(who) + ": write error on " + tmp.string());
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw std::runtime_error("write_png: cannot write " + path.string() + ": " + ec.message());
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw std::runtime_error(std::string(who) + ": cannot write " + path.string() + ": " +
+                             ec.message());
+  }
+}
+}  // namespace detail
+
+/// Writes `img` as a PNG file (through a temporary file renamed into place).
+inline void write_png(const std::filesystem::path& path, const Image& img) {
+  detail::write_file_atomically(path, encode_png(img), "write_png");
+}
+
+/// Writes `img` as a JPEG file of the given quality.
+inline void write_jpeg(const std::filesystem::path& path, const Image& img, int quality = 90) {
+  detail::write_file_atomically(path, encode_jpeg(img, quality), "write_jpeg");
 }
 
 /// Decodes PNG, JPEG (baseline and progressive), BMP, TGA, GIF (first frame) or PNM bytes.

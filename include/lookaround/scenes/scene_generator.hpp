@@ -23,7 +23,8 @@ namespace lookaround {
 //   each other: the street's two facing rows of buildings, the beach's half of sea, the room's
 //   four walls), so seeing part of a scene lets a model guess the rest;
 // - "field" and "meadow" share one layout and differ only in their palette, so recognition has
-//   one hard pair.
+//   one hard pair; skies (weather) and exposure vary within categories, so colour alone is a
+//   hint rather than the answer.
 
 using Rgb = std::array<std::uint8_t, 3>;
 
@@ -250,6 +251,23 @@ inline SceneDescription describe_scene(int category, Rng& rng) {
       break;
     }
   }
+  // Weather and exposure vary within every category, so that the colour of one glimpse of sky
+  // or ground is a hint, not the answer: half the outdoor scenes get a sky from a shared pool.
+  if (category != scene_category_count - 1 && uniform01(rng) < 0.5) {
+    static constexpr Rgb skies[4][2] = {{{60, 110, 210}, {180, 205, 235}},   // clear
+                                        {{160, 165, 175}, {210, 210, 215}},  // overcast
+                                        {{150, 175, 205}, {225, 225, 215}},  // hazy
+                                        {{70, 80, 150}, {240, 170, 110}}};   // evening
+    const auto& sky = skies[uniform_int(rng, 4)];
+    s.zenith = jitter(rng, sky[0], 10), s.sky_horizon = jitter(rng, sky[1], 10);
+  }
+  const double exposure = uniform(rng, 0.8, 1.1);
+  auto expose = [&](Rgb& c) {
+    for (auto& v : c) v = static_cast<std::uint8_t>(std::min(255.0, v * exposure + 0.5));
+  };
+  for (Rgb* c : {&s.zenith, &s.sky_horizon, &s.ground_horizon, &s.nadir}) expose(*c);
+  for (auto& b : s.bands) expose(b.near), expose(b.far);
+  for (auto& sh : s.shapes) expose(sh.colour);
   return s;
 }
 

@@ -1,0 +1,121 @@
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <lookaround/io/png.hpp>
+#include <random>
+
+using namespace lookaround;
+namespace fs = std::filesystem;
+using G = Geometry<2, 3, 8, 8, 3>;
+
+namespace {
+fs::path temp_dir() {
+  const fs::path d =
+      fs::temp_directory_path() / ("lookaround_io_" + std::to_string(std::random_device{}()));
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST_CASE("png: RGB and gray images survive a round trip byte for byte", "[png]") {
+  const fs::path dir = temp_dir();
+  Image rgb(7, 5, 3);
+  for (std::size_t i = 0; i < rgb.pixels.size(); ++i)
+    rgb.pixels[i] = static_cast<std::uint8_t>(i * 37 % 256);
+  write_png(dir / "rgb.png", rgb);
+  const Image back = read_image(dir / "rgb.png");
+  CHECK(back.width == 7);
+  CHECK(back.height == 5);
+  CHECK(back.channels == 3);
+  CHECK(back.pixels == rgb.pixels);
+  CHECK_FALSE(fs::exists(dir / "rgb.png.tmp"));
+
+  Image gray(3, 4, 1, 9);
+  gray.at(2, 3) = 250;
+  write_png(dir / "gray.png", gray);
+  CHECK(read_image(dir / "gray.png").pixels == gray.pixels);
+  // Asking for 3 channels replicates gray.
+  const Image as_rgb = read_image(dir / "gray.png", 3);
+  CHECK(as_rgb.channels == 3);
+  CHECK(as_rgb.at(2, 3, 1) == 250);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("png: JPEG panoramas load approximately", "[png]") {
+  const fs::path dir = temp_dir();
+  Image pano(64, 32, 3);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) pano.set(x, y, {static_cast<std::uint8_t>(x * 4), 100, 200});
+  write_jpeg(dir / "p.jpg", pano, 95);
+  const Image back = read_panorama(dir / "p.jpg");
+  REQUIRE(back.width == 64);
+  REQUIRE(back.channels == 3);
+  int worst = 0;
+  for (std::size_t i = 0; i < back.pixels.size(); ++i)
+    worst = std::max(worst, std::abs(back.pixels[i] - pano.pixels[i]));
+  CHECK(worst < 16);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("png: missing, corrupt and empty files give errors that name the file", "[png]") {
+  const fs::path dir = temp_dir();
+  CHECK_THROWS_WITH(read_image(dir / "none.png"),
+                    Catch::Contains("cannot open") && Catch::Contains("none.png"));
+  { std::ofstream(dir / "bad.png") << "this is not an image"; }
+  CHECK_THROWS_WITH(read_image(dir / "bad.png"), Catch::Contains("bad.png: not a readable image"));
+  { std::ofstream(dir / "empty.jpg"); }
+  CHECK_THROWS_WITH(read_image(dir / "empty.jpg"), Catch::Contains("empty file"));
+  // A truncated PNG: the header is fine, the pixels are missing.
+  Image img(40, 40, 3, 7);
+  img.at(3, 3, 0) = 1;
+  std::vector<std::uint8_t> bytes = encode_png(img);
+  bytes.resize(bytes.size() / 2);
+  CHECK_THROWS_WITH(decode_image(bytes.data(), bytes.size(), 0, "half.png"),
+                    Catch::Contains("half.png"));
+  // A header claiming a huge image is refused before decoding.
+  std::vector<std::uint8_t> huge = encode_png(Image(1, 1, 1));
+  for (int k : {16, 17, 18, 19, 20, 21, 22, 23}) huge[static_cast<std::size_t>(k)] = 0;
+  huge[17] = 0x7f, huge[21] = 0x7f;  // width = height = 0x7f0000
+  CHECK_THROWS_AS(decode_image(huge.data(), huge.size()), std::runtime_error);
+  CHECK_THROWS_AS(write_png(dir / "no" / "dir.png", img), std::runtime_error);
+  CHECK_THROWS_AS(encode_png(Image()), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("image: a viewgrid picture puts the sky on top and azimuths left to right", "[png]") {
+  ViewgridBatch<G, std::uint8_t> b(1);
+  for (int e = 0; e < 2; ++e)
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c)
+        b.channel(0, e, a, c).setConstant(static_cast<std::uint8_t>(10 * (e * 3 + a) + c));
+  b(0, 1, 2, 0, 0, 7) = 255;  // top-right pixel of the top-right view
+  const Image img = viewgrid_image(b, 0, {2, 1, {200}});
+  // 3 views of 16 pixels and 4 separators across; 2 views and 3 separators down.
+  CHECK(img.width == 3 * 16 + 4);
+  CHECK(img.height == 2 * 16 + 3);
+  CHECK(img.at(0, 0, 0) == 200);           // separator
+  CHECK(img.at(1, 1, 0) == 30);            // top-left: elevation 1, azimuth 0
+  CHECK(img.at(1, 1, 2) == 32);            // its blue channel
+  CHECK(img.at(1, 18, 0) == 0);            // bottom-left: elevation 0, azimuth 0
+  CHECK(img.at(18, 18, 0) == 10);          // elevation 0, azimuth 1
+  CHECK(img.at(3 * 16 + 2, 1, 0) == 255);  // the marked pixel, scaled 2x: x 49..50
+  CHECK(img.at(3 * 16 + 1, 2, 0) == 255);
+  CHECK(img.at(3 * 16 + 0, 1, 0) == 50);  // its left neighbour
+
+  Image canvas(10, 10, 3, 0);
+  draw_rectangle(canvas, 2, 2, 8, 8, {255, 0, 0});
+  CHECK(canvas.at(2, 5, 0) == 255);
+  CHECK(canvas.at(7, 7, 0) == 255);
+  CHECK(canvas.at(5, 5, 0) == 0);  // outline only
+  CHECK(canvas.at(1, 1, 0) == 0);
+  draw_line(canvas, 0, 9, 9, 0, {0, 255, 0});
+  CHECK(canvas.at(9, 0, 1) == 255);
+  CHECK(canvas.at(4, 5, 1) == 255);
+  Image text(60, 20, 1, 0);
+  draw_text(text, 1, 1, "AB", {255});
+  int lit = 0;
+  for (auto v : text.pixels) lit += v == 255;
+  CHECK(lit > 10);
+  CHECK_THROWS_AS(fill_rectangle(canvas, 0, 0, 1, 1, {1, 2}), std::invalid_argument);
+  CHECK(to_gray(Image(1, 1, 3, 100)).pixels == std::vector<std::uint8_t>{100});
+}
