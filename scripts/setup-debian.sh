@@ -8,6 +8,7 @@ packages=(
   catch2                      # tests
   libstb-dev                  # PNG/JPEG in and out (examples, data tools)
   libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
+  libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
   libbenchmark-dev            # benchmarks (optional)
 )
 as_root=()
