@@ -1,0 +1,1 @@
+lookaround_add_test(test_optim test_adam.cpp test_clip_grad_norm.cpp)
