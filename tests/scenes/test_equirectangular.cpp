@@ -91,6 +91,19 @@ TEST_CASE("projection: azimuth wraps across column 0", "[equirectangular]") {
     for (int x : {0, 1, 2, 5, 6, 7}) CHECK(vg(0, 0, 0, 0, y, x) == 0);
   }
   CHECK(vg.view(0, 0, 2).maxCoeff() == 0);  // azimuth 180 sees none of it
+
+  // Four columns of 90 degrees: within 45 degrees of azimuth 0, samples fall between the last
+  // column (centred at 315) and the first (centred at 45), so both must contribute.
+  Image tiny(4, 2, 1, 0);
+  tiny.at(3, 0) = tiny.at(3, 1) = 200;
+  const auto t = project_panorama<G>(tiny, 10.0);
+  for (int y = 0; y < 8; ++y)
+    for (int x = 0; x < 8; ++x) {
+      // Pixel x is at azimuth atan((x + 0.5 - 4) / 4 * tan 5deg), within 5 degrees of 0: its
+      // weight on column 3 is 1/2 - azimuth / 90.
+      const double az = std::atan((x + 0.5 - 4) / 4 * std::tan(5 * pi / 180)) * 180 / pi;
+      CHECK(std::abs(t(0, 0, 0, 0, y, x) - 200 * (0.5 - az / 90)) <= 2);
+    }
 }
 
 TEST_CASE("projection: bad panoramas and cameras are refused", "[equirectangular]") {

@@ -35,14 +35,16 @@ double view_variance(const ViewgridBatch<G, std::uint8_t>& b, std::size_t i, int
 
 TEST_CASE("scenes: the same seed gives the same bytes, whatever the thread count", "[scenes]") {
   const std::vector<int> cats{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 3, 3};
+  const int threads = thread_count();
   set_thread_count(1);
   const auto one = generate_scene_viewgrids<sun360>(cats, 42);
-  set_thread_count(2);
+  set_thread_count(3);
   const auto two = generate_scene_viewgrids<sun360>(cats, 42);
+  set_thread_count(threads);
   CHECK(one.storage() == two.storage());
   // Item k depends on (seed, stream + k) only: a shifted stream reproduces a shifted batch.
   const auto shifted = generate_scene_viewgrids<sun360>({3, 3}, 42, 10);
-  CHECK(shifted.grid(0).isApprox(one.grid(10).cast<std::uint8_t>()));
+  CHECK((shifted.grid(0) == one.grid(10)).all());
   CHECK((shifted.grid(1) == one.grid(11)).all());
   // Another seed, or the same seed for another item, gives another scene.
   const auto other = generate_scene_viewgrids<sun360>(cats, 43);
