@@ -33,19 +33,18 @@ double view_variance(const ViewgridBatch<G, std::uint8_t>& b, std::size_t i, int
 
 }  // namespace
 
-TEST_CASE("scenes: the same seed gives the same bytes, whatever the thread count", "[scenes]") {
+TEST_CASE("scenes: the same seed gives the same bytes, however the work is split", "[scenes]") {
   const std::vector<int> cats{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 3, 3};
-  const int threads = thread_count();
-  set_thread_count(1);
-  const auto one = generate_scene_viewgrids<sun360>(cats, 42);
-  set_thread_count(3);
-  const auto two = generate_scene_viewgrids<sun360>(cats, 42);
-  set_thread_count(threads);
-  CHECK(one.storage() == two.storage());
-  // Item k depends on (seed, stream + k) only: a shifted stream reproduces a shifted batch.
-  const auto shifted = generate_scene_viewgrids<sun360>({3, 3}, 42, 10);
-  CHECK((shifted.grid(0) == one.grid(10)).all());
-  CHECK((shifted.grid(1) == one.grid(11)).all());
+  const auto all = generate_scene_viewgrids<sun360>(cats, 42);  // chunked over the threads
+  // Item k depends on (seed, stream + k) only, not on the chunk it fell in: generating the items
+  // one at a time (each call runs serially) reproduces the batch.
+  for (std::size_t k = 0; k < cats.size(); ++k) {
+    const auto single = generate_scene_viewgrids<sun360>({cats[k]}, 42, k);
+    CHECK((single.grid(0) == all.grid(k)).all());
+  }
+  const auto again = generate_scene_viewgrids<sun360>(cats, 42);
+  CHECK(again.storage() == all.storage());
+  const auto& one = all;
   // Another seed, or the same seed for another item, gives another scene.
   const auto other = generate_scene_viewgrids<sun360>(cats, 43);
   CHECK(other.storage() != one.storage());
