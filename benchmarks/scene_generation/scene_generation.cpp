@@ -1,5 +1,6 @@
 // Times procedural scene generation: 10,000 sun360 viewgrids (the budget: under a minute
-// on two cores), and the panorama and projection stages on their own. Prints its figures.
+// on two cores), and the panorama and projection stages on their own; then how much one view
+// tells about the category (nearest-mean accuracy). Prints its figures.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,42 @@
 
 using namespace lookaround;
 using Clock = std::chrono::steady_clock;
+
+// Nearest-mean accuracy on raw pixels, over whole viewgrids (elevation < 0) or one view.
+static double nearest_mean(const Dataset<sun360>& d, int elevation, int azimuth) {
+  const bool full = elevation < 0;
+  const int n = full ? sun360::grid_size : sun360::view_size, k = scene_category_count;
+  auto pixels = [&](const DatasetSplit<sun360>& s, std::size_t i) {
+    return full ? s.viewgrids.data() + i * sun360::grid_size
+                : s.viewgrids.data() + s.viewgrids.offset(i, elevation, azimuth);
+  };
+  std::vector<std::vector<double>> means(k, std::vector<double>(n, 0.0));
+  std::vector<int> count(k, 0);
+  for (std::size_t i = 0; i < d.train.size(); ++i) {
+    const auto c = static_cast<std::size_t>(d.train.label("category")[i]);
+    ++count[c];
+    const std::uint8_t* p = pixels(d.train, i);
+    for (int j = 0; j < n; ++j) means[c][static_cast<std::size_t>(j)] += p[j];
+  }
+  for (int c = 0; c < k; ++c)
+    for (auto& v : means[static_cast<std::size_t>(c)]) v /= count[static_cast<std::size_t>(c)];
+  int correct = 0;
+  for (std::size_t i = 0; i < d.test.size(); ++i) {
+    const std::uint8_t* p = pixels(d.test, i);
+    int best = 0;
+    double best_d = 1e300;
+    for (int c = 0; c < k; ++c) {
+      double dist = 0;
+      for (int j = 0; j < n; ++j) {
+        const double q = p[j] - means[static_cast<std::size_t>(c)][static_cast<std::size_t>(j)];
+        dist += q * q;
+      }
+      if (dist < best_d) best_d = dist, best = c;
+    }
+    correct += best == static_cast<int>(d.test.label("category")[i]);
+  }
+  return static_cast<double>(correct) / static_cast<double>(d.test.size());
+}
 
 static double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -51,5 +88,13 @@ int main(int argc, char** argv) {
   const double project = seconds_since(t0) / n;
   std::printf("one thread: render a %d x %d panorama %.0f us, project it to 4 x 8 views %.0f us\n",
               w, w / 2, render * 1e6, project * 1e6);
+
+  const auto d = make_scene_dataset<sun360>({1000, 0, 500, 5, scene_category_count});
+  std::printf("nearest-mean accuracy (1000 train, 500 test, chance %.2f): whole viewgrid %.3f;",
+              1.0 / scene_category_count, nearest_mean(d, -1, 0));
+  std::printf(" one view at elevation");
+  for (int e = 0; e < sun360::elevations; ++e)
+    std::printf(" %+.1f: %.3f", sun360::elevation_deg(e), nearest_mean(d, e, 0));
+  std::printf("\n");
   return 0;
 }

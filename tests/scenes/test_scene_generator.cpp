@@ -112,7 +112,7 @@ TEST_CASE("scenes: a nearest-mean classifier on raw pixels beats chance by far",
   }
   const double accuracy = static_cast<double>(correct) / d.test.size();
   INFO("nearest-mean accuracy " << accuracy << " (chance " << 1.0 / k << ")");
-  CHECK(accuracy > 0.5);
+  CHECK(accuracy > 0.4);  // 4x chance (single views score lower: benchmarks/scene_generation)
 }
 
 TEST_CASE("scenes: poles are plain, neighbours alike, layouts not tied to an azimuth", "[scenes]") {

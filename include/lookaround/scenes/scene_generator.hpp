@@ -23,8 +23,8 @@ namespace lookaround {
 //   each other: the street's two facing rows of buildings, the beach's half of sea, the room's
 //   four walls), so seeing part of a scene lets a model guess the rest;
 // - "field" and "meadow" share one layout and differ only in their palette, so recognition has
-//   one hard pair; skies (weather) and exposure vary within categories, so colour alone is a
-//   hint rather than the answer.
+//   one hard pair; skies (weather), grounds and exposure vary within categories, so colour
+//   alone is a hint rather than the answer.
 
 using Rgb = std::array<std::uint8_t, 3>;
 
@@ -260,6 +260,17 @@ inline SceneDescription describe_scene(int category, Rng& rng) {
                                         {{70, 80, 150}, {240, 170, 110}}};   // evening
     const auto& sky = skies[uniform_int(rng, 4)];
     s.zenith = jitter(rng, sky[0], 10), s.sky_horizon = jitter(rng, sky[1], 10);
+  }
+  // Likewise a third of the outdoor grounds come from a shared pool, so that looking down (the
+  // least informative glimpse for completion) tells less about the category too.
+  if (category != scene_category_count - 1 && uniform01(rng) < 0.3) {
+    static constexpr Rgb grounds[5][2] = {{{110, 150, 60}, {85, 120, 45}},      // grass
+                                          {{140, 110, 75}, {110, 85, 55}},      // dirt
+                                          {{215, 190, 140}, {190, 165, 115}},   // sand
+                                          {{120, 120, 120}, {90, 90, 95}},      // pavement
+                                          {{230, 232, 238}, {210, 215, 225}}};  // snow
+    const auto& g = grounds[uniform_int(rng, 5)];
+    s.ground_horizon = jitter(rng, g[0], 10), s.nadir = jitter(rng, g[1], 10);
   }
   const double exposure = uniform(rng, 0.8, 1.1);
   auto expose = [&](Rgb& c) {
