@@ -13,7 +13,9 @@ namespace lookaround::testing {
 
 /// Relative error between the analytic gradient `analytic` of `loss` with respect to the values
 /// at `values` (count of them) and central differences of step `eps`. At most `max_checks`
-/// coordinates are probed, spread evenly, so large tensors stay cheap.
+/// coordinates are probed, spread evenly, so large tensors stay cheap. (A gradient that is zero
+/// in exact arithmetic, like a bias feeding a training-mode BatchNorm, has no meaningful relative
+/// error: check such a gradient for being zero instead.)
 inline double gradient_error(double* values, std::size_t count, const double* analytic,
                              const std::function<double()>& loss, double eps = 1e-6,
                              std::size_t max_checks = 200) {

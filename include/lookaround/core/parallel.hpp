@@ -28,7 +28,9 @@ class WorkerPool {
   void resize(int threads) {
     stop();
     stopping_ = false;
-    for (int k = 1; k < std::max(1, threads); ++k) workers_.emplace_back([this, k] { loop(k); });
+    // New workers start from the current generation: a job that already ran is not theirs.
+    for (int k = 1; k < std::max(1, threads); ++k)
+      workers_.emplace_back([this, k, g = generation_] { loop(k, g); });
   }
 
   // Runs job(chunk) for chunk = 0 .. size()-1, chunk 0 on the calling thread.
@@ -56,8 +58,7 @@ class WorkerPool {
   }
 
  private:
-  void loop(int chunk) {
-    unsigned long seen = 0;
+  void loop(int chunk, unsigned long seen) {
     for (;;) {
       const std::function<void(int)>* job;
       {
