@@ -1,0 +1,3 @@
+add_executable(lookaround_bench_train_step train_step.cpp)
+target_link_libraries(lookaround_bench_train_step PRIVATE lookaround::lookaround)
+lookaround_warnings(lookaround_bench_train_step)

@@ -1,0 +1,104 @@
+// Whole-iteration benchmark: one phase-2 training iteration (B = 32, T = 4, sun360, SENSE and
+// FUSE frozen) and one act-only glimpse (batch 1, no DECODE). Prints
+//   train_step_seconds <median>
+//   act_step_ms <median>
+// plus the iteration's approximate GFLOP/s and the process's peak memory.
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <lookaround/agent/agent.hpp>
+#include <lookaround/training/trainer.hpp>
+#include <string>
+#include <vector>
+
+using namespace lookaround;
+using G = sun360;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Multiply-adds of one sample's forward pass through each part (published sun360 shapes).
+struct Macs {
+  double sense = 0, rest = 0;
+};
+Macs forward_macs() {
+  Macs m;
+  m.sense = 3.0 * 32 * 25 * 32 * 32 + 32.0 * 32 * 25 * 15 * 15 + 32.0 * 64 * 25 * 7 * 7 +
+            576.0 * 256 + 3 * 16 + 272.0 * 256 + 256.0 * 256;
+  const double lstm = 512.0 * 1024;
+  const double heads = 2 * (260.0 * 128 + 128.0 * 128) + 128.0 * 25 + 128.0;
+  const double decode =
+      256.0 * 1024 + 64.0 * 256 * 25 * 4 * 4 + 256.0 * 128 * 25 * 8 * 8 + 128.0 * 96 * 25 * 16 * 16;
+  m.rest = lstm + heads + decode;
+  return m;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 7;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help") {
+      std::puts(
+          "usage: lookaround_bench_train_step [--repeats N]\n"
+          "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.");
+      return 0;
+    }
+    if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+  }
+  Rng rng(1);
+  Dataset<G> data;
+  data.train.viewgrids = ViewgridBatch<G, std::uint8_t>(32);
+  for (std::size_t k = 0; k < 32u * G::grid_size; ++k)
+    data.train.viewgrids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
+  model::LookAroundModel<G, paper_actions, float> m;
+  m.reset_parameters(rng);
+  training::TrainOptions o;
+  o.progress = false;
+  training::Trainer<G> trainer(m, o);
+  trainer.set_mean(data.mean());
+  std::vector<std::size_t> items(32);
+  for (std::size_t i = 0; i < 32; ++i) items[i] = i;
+  trainer.iteration(data.train, items, 0);  // warm-up: buffers reach their size
+  std::vector<double> seconds;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    trainer.iteration(data.train, items, 0);
+    seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  const double step = median(seconds);
+
+  // Act-only glimpse, batch 1, evaluation mode.
+  m.set_training(false);
+  decltype(m)::StepCache c;
+  const nn::Tensor<float> view = nn::Tensor<float>::Random(1, G::view_size);
+  nn::Tensor<float> pro(1, 3);
+  pro << 0, 0, 1;
+  auto state = m.zero_state(1);
+  std::vector<double> act_ms;
+  for (int r = 0; r < 50 + 10 * repeats; ++r) {
+    const auto t0 = Clock::now();
+    m.step(view, pro, 1, state, c, {false, true, false});
+    act_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+
+  const Macs macs = forward_macs();
+  // Forward of everything for T glimpses; backward (about twice the forward) of all but the
+  // frozen SENSE and FUSE.
+  const double flops = 2.0 * 32 * 4 * (macs.sense + macs.rest + 2 * macs.rest);
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  std::printf("train_step_seconds %.4f\n", step);
+  std::printf("act_step_ms %.4f\n", median(act_ms));
+  std::printf("train_step_gflops %.1f\n", flops / step * 1e-9);
+  std::printf("peak_memory_mib %.0f\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+  std::printf("threads %d\n", thread_count());
+  return 0;
+}

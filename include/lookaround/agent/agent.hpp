@@ -1,0 +1,98 @@
+// Agent: a trained look-around policy for deployment. Feed it each glimpse and what the robot
+// senses of its motion; it answers with the next motion and, on request, its prediction of the
+// whole viewgrid. Runs in evaluation mode, batch of one, DECODE only when asked.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "lookaround/env/look_around_env.hpp"
+#include "lookaround/model/look_around_model.hpp"
+#include "lookaround/nn/categorical.hpp"
+#include "lookaround/training/checkpoint.hpp"
+#include "lookaround/training/model_state.hpp"
+
+namespace lookaround {
+
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float>
+class Agent {
+ public:
+  using Model = model::LookAroundModel<G, A, S>;
+  using Tensor = nn::Tensor<S>;
+
+  /// Loads a checkpoint written by the trainer (any of its checkpoints).
+  explicit Agent(const std::filesystem::path& checkpoint, model::ModelOptions options = {},
+                 std::uint64_t seed = 1)
+      : model_(options), rng_(seed) {
+    const auto ck = training::load_checkpoint<S>(checkpoint, training::checkpoint_shape<G, A, S>());
+    training::restore_tensors(model_.parameters(), ck);
+    training::restore_tensors(model_.buffers(), ck);
+    std::istringstream in(ck.value("mean"));
+    for (auto& m : mean_) {
+      std::string field;
+      if (!std::getline(in, field, ',')) throw std::runtime_error("checkpoint: bad channel mean");
+      m = std::stod(field);
+    }
+    model_.set_training(false);
+    reset();
+  }
+
+  /// Starts a new episode: forgets every glimpse.
+  void reset() {
+    state_ = model_.zero_state(1);
+    t_ = 0;
+    decoded_ = false;
+  }
+
+  /// Takes one raw glimpse (C*H*W bytes, channel-major) and the proprioception, returns the next
+  /// action: the most probable one (greedy) or one sampled from the policy.
+  int observe(const std::uint8_t* view, Proprioception p, bool greedy = true) {
+    views_.resize(1, G::view_size);
+    for (int c = 0; c < G::channels; ++c)
+      for (int k = 0; k < G::pixels; ++k)
+        views_(0, c * G::pixels + k) = static_cast<S>(
+            (static_cast<double>(view[c * G::pixels + k]) - mean_[static_cast<std::size_t>(c)]) /
+            255.0);
+    return observe_preprocessed(views_, p, greedy);
+  }
+  /// As observe(), for a view already preprocessed as (x - mean_c) / 255: a (1, C*H*W) tensor.
+  int observe_preprocessed(const Tensor& view, Proprioception p, bool greedy = true) {
+    proprio_.resize(1, 3);
+    proprio_ << static_cast<S>(p.delta_elevation), static_cast<S>(p.delta_azimuth),
+        static_cast<S>(p.elevation);
+    model_.step(view, proprio_, t_, state_, cache_, {false, true, false});
+    state_ = cache_.state;
+    ++t_;
+    decoded_ = false;
+    const nn::Categorical<S> dist(cache_.logits);
+    return greedy ? dist.argmax()[0] : dist.sample(rng_)[0];
+  }
+
+  /// The predicted viewgrid (1, N*M*C*H*W) in the agent's frame (azimuth 0 = first glimpse),
+  /// preprocessed scale. Decoded on demand.
+  const Tensor& prediction() {
+    if (t_ == 0) throw std::logic_error("Agent::prediction before the first observe()");
+    if (!decoded_) model_.decode(state_, prediction_);
+    decoded_ = true;
+    return prediction_;
+  }
+  /// Action probabilities after the last glimpse.
+  Tensor probabilities() const { return nn::Categorical<S>(cache_.logits).probs(); }
+  int glimpses() const { return t_; }
+  const std::array<double, G::channels>& mean() const { return mean_; }
+  Model& model() { return model_; }
+
+ private:
+  Model model_;
+  Rng rng_;
+  std::array<double, G::channels> mean_{};
+  typename Model::State state_;
+  typename Model::StepCache cache_;
+  Tensor views_, proprio_, prediction_;
+  int t_ = 0;
+  bool decoded_ = false;
+};
+
+}  // namespace lookaround

@@ -1,0 +1,288 @@
+// LookAroundModel: the per-glimpse network of the paper (SENSE, FUSE, AGGREGATE, DECODE, ACT and
+// the critic), assembled from the geometry. One call of step() processes one glimpse for a batch;
+// backward_step() runs the same glimpse backward, so training loops backward through time.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "lookaround/geometry/action_space.hpp"
+#include "lookaround/model/image_encoder.hpp"
+#include "lookaround/model/policy_head.hpp"
+#include "lookaround/model/viewgrid_decoder.hpp"
+#include "lookaround/nn/batch_norm1d.hpp"
+#include "lookaround/nn/linear.hpp"
+#include "lookaround/nn/lstm.hpp"
+#include "lookaround/nn/relu.hpp"
+
+namespace lookaround::model {
+
+/// Switches of the published network that an experiment may want to change.
+struct ModelOptions {
+  /// The published code L1-normalises h before DECODE (F.normalize(h, p=1)).
+  bool normalize_decoder_input = true;
+  /// Logits are divided by this before the softmax (the published explorationFactor + 1).
+  double temperature = 1.0;
+  /// Initialisation of weights: Xavier as published, or PyTorch's defaults.
+  nn::Init init = nn::Init::xavier;
+  /// Keep ACT's and the critic's gradients out of the LSTM (the published code lets them in).
+  bool detach_policy_input = false;
+};
+
+/// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.
+struct StepParts {
+  bool decode = true;
+  bool act = true;
+  bool critic = true;
+};
+
+/// The groups of parameters, for freezing and per-group learning rates.
+enum class Part { sense, fuse, aggregate, act, critic, decode };
+
+template <ViewgridGeometry G, ActionSpaceType Actions = paper_actions, class S = float>
+class LookAroundModel {
+ public:
+  using geometry = G;
+  using actions = Actions;
+  using Scalar = S;
+  using Tensor = nn::Tensor<S>;
+  using State = typename nn::LSTM<S>::State;
+  static constexpr int hidden = 256;
+  static constexpr int proprio_features = 3;  ///< (d_elev, d_azim, elevation)
+  static constexpr int act_features = hidden + proprio_features + 1;  ///< [h, proprio, t]
+
+  /// Everything one glimpse leaves for backward, plus its outputs.
+  struct StepCache {
+    typename ImageEncoder<G, S>::Cache sense;
+    typename nn::Linear<S>::Cache pro;
+    typename nn::ReLU<S>::Cache pro_relu;
+    typename nn::Linear<S>::Cache fuse0, fuse2;
+    typename nn::ReLU<S>::Cache fuse_relu;
+    typename nn::BatchNorm1d<S>::Cache fuse_bn;
+    typename nn::LSTM<S>::StepCache lstm;
+    typename PolicyHead<S>::Cache act, critic;
+    typename ViewgridDecoder<G, S>::Cache decode;
+    Tensor image_features, pro_pre, pro_features, fused_in, f0, f1, f2, fused;
+    Tensor act_input, decode_input, l1_norm;
+    State state;        ///< (h_t, c_t) after this glimpse
+    Tensor prediction;  ///< (batch, N*M*C*H*W), the viewgrid in the agent's frame
+    Tensor logits;      ///< (batch, A), already divided by the temperature
+    Tensor value;       ///< (batch, 1)
+    StepParts parts;
+  };
+
+  explicit LookAroundModel(ModelOptions options = {})
+      : options_(options),
+        pro_(proprio_features, 16, "sense_pro.0"),
+        fuse0_(ImageEncoder<G, S>::out_features + 16, hidden, "fuse.0"),
+        fuse2_(hidden, hidden, "fuse.2"),
+        fuse_bn_(hidden, "fuse.3"),
+        lstm_(hidden, hidden, "aggregate"),
+        act_(act_features, Actions::size, "act"),
+        critic_(act_features, 1, "critic") {}
+
+  const ModelOptions& options() const { return options_; }
+
+  void reset_parameters(Rng& rng) {
+    sense_.reset_parameters(options_.init, rng);
+    pro_.reset_parameters(options_.init, rng);
+    fuse0_.reset_parameters(options_.init, rng);
+    fuse2_.reset_parameters(options_.init, rng);
+    lstm_.reset_parameters(options_.init, rng);
+    act_.reset_parameters(options_.init, rng);
+    critic_.reset_parameters(options_.init, rng);
+    decode_.reset_parameters(options_.init, rng);
+  }
+
+  /// Training mode uses batch statistics in every BatchNorm; evaluation the running ones.
+  void set_training(bool on) {
+    fuse_bn_.set_training(on);
+    act_.set_training(on);
+    critic_.set_training(on);
+    decode_.set_training(on);
+  }
+
+  State zero_state(Eigen::Index batch) const { return lstm_.zero_state(batch); }
+
+  /// One glimpse. views: (batch, C*H*W) preprocessed; proprio: (batch, 3) = (d_elev, d_azim,
+  /// elevation index); t: 0-based glimpse index; prev: the state after the previous glimpse.
+  void step(const Tensor& views, const Tensor& proprio, int t, const State& prev, StepCache& c,
+            StepParts parts = {}) {
+    check_inputs(views, proprio);
+    c.parts = parts;
+    sense_.forward(views, c.image_features, c.sense);
+    pro_.forward(proprio, c.pro_pre, c.pro);
+    pro_relu_.forward(c.pro_pre, c.pro_features, c.pro_relu);
+    c.fused_in.resize(views.rows(), c.image_features.cols() + c.pro_features.cols());
+    c.fused_in << c.image_features, c.pro_features;
+    fuse0_.forward(c.fused_in, c.f0, c.fuse0);
+    fuse_relu_.forward(c.f0, c.f1, c.fuse_relu);
+    fuse2_.forward(c.f1, c.f2, c.fuse2);
+    fuse_bn_.forward(c.f2, c.fused, c.fuse_bn);
+    lstm_.forward_step(c.fused, prev, c.state, c.lstm);
+    const Tensor& h = c.state.h;
+    if (parts.act || parts.critic) {
+      c.act_input.resize(h.rows(), act_features);
+      c.act_input << h, proprio, Tensor::Constant(h.rows(), 1, static_cast<S>(t));
+    }
+    if (parts.act) {
+      act_.forward(c.act_input, c.logits, c.act);
+      if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
+    }
+    if (parts.critic) critic_.forward(c.act_input, c.value, c.critic);
+    if (parts.decode) {
+      if (options_.normalize_decoder_input) {
+        c.l1_norm = h.cwiseAbs().rowwise().sum().cwiseMax(S(1e-12));
+        c.decode_input = h.array().colwise() / c.l1_norm.col(0).array();
+        decode_.forward(c.decode_input, c.prediction, c.decode);
+      } else {
+        decode_.forward(h, c.prediction, c.decode);
+      }
+    }
+  }
+
+  /// Decodes a state's viewgrid (inference; for deployment after act-only steps).
+  void decode(const State& state, Tensor& prediction) {
+    const Tensor& h = state.h;
+    if (options_.normalize_decoder_input) {
+      decode_in_ = h.array().colwise() / h.cwiseAbs().rowwise().sum().cwiseMax(S(1e-12)).array();
+      decode_.forward(decode_in_, prediction, decode_cache_);
+    } else {
+      decode_.forward(h, prediction, decode_cache_);
+    }
+  }
+
+  /// The same glimpse backward. Gradients of the loss with respect to this step's outputs are
+  /// given (null = none); dh, dc carry the gradient from later glimpses in and, on return, hold
+  /// the gradient for the previous glimpse. Parameter gradients accumulate. SENSE and FUSE are
+  /// skipped when all of their parameters are frozen.
+  void backward_step(const StepCache& c, const Tensor* d_prediction, const Tensor* d_logits,
+                     const Tensor* d_value, Tensor& dh, Tensor& dc) {
+    const Eigen::Index batch = c.state.h.rows();
+    if (dh.size() == 0) dh = Tensor::Zero(batch, hidden);
+    if (dc.size() == 0) dc = Tensor::Zero(batch, hidden);
+    dh_total_ = dh;
+    if (d_prediction && c.parts.decode) {
+      decode_.backward(*d_prediction, g_dec_, c.decode);
+      if (options_.normalize_decoder_input) {
+        // y = h / n with n = sum |h|: dh = dy / n - sign(h) (dy . h) / n^2.
+        const Tensor& h = c.state.h;
+        const auto n = c.l1_norm.col(0).array();
+        const auto dot = (g_dec_.array() * h.array()).rowwise().sum();
+        const auto sign = h.array().sign();
+        dh_total_.array() += g_dec_.array().colwise() / n - sign.colwise() * (dot / (n * n));
+      } else {
+        dh_total_ += g_dec_;
+      }
+    }
+    g_act_in_.setZero(batch, act_features);
+    bool any_head = false;
+    if (d_logits && c.parts.act) {
+      g_logits_ = *d_logits;
+      if (options_.temperature != 1.0) g_logits_ /= static_cast<S>(options_.temperature);
+      act_.backward(g_logits_, &g_act_in_, c.act);
+      any_head = true;
+    }
+    if (d_value && c.parts.critic) {
+      critic_.backward(*d_value, &g_act_in_, c.critic);
+      any_head = true;
+    }
+    if (any_head && !options_.detach_policy_input) dh_total_ += g_act_in_.leftCols(hidden);
+    dc_in_ = dc;
+    const bool below = !(frozen(Part::sense) && frozen(Part::fuse));
+    lstm_.backward_step(dh_total_, dc_in_, c.lstm, below ? &g_fused_ : nullptr, dh, dc);
+    if (!below) return;
+    fuse_bn_.backward(g_fused_, &g_a_, c.fuse_bn);
+    fuse2_.backward(g_a_, &g_b_, c.fuse2);
+    fuse_relu_.backward(g_b_, &g_a_, c.fuse_relu);
+    fuse0_.backward(g_a_, &g_b_, c.fuse0);
+    if (frozen(Part::sense)) return;
+    const Eigen::Index img = c.image_features.cols();
+    g_a_ = g_b_.leftCols(img);
+    g_pro_ = g_b_.rightCols(g_b_.cols() - img);
+    sense_.backward(g_a_, c.sense, g_b_, g_c_);
+    pro_relu_.backward(g_pro_, &g_a_, c.pro_relu);
+    pro_.backward(g_a_, nullptr, c.pro);
+  }
+
+  /// All learnable parameters, named as in the published PyTorch state_dict.
+  nn::ParameterList<S> parameters() {
+    nn::ParameterList<S> p;
+    for (Part part :
+         {Part::sense, Part::fuse, Part::aggregate, Part::act, Part::critic, Part::decode})
+      nn::append_parameters(p, parameters(part));
+    return p;
+  }
+  nn::ParameterList<S> parameters(Part part) {
+    nn::ParameterList<S> p;
+    switch (part) {
+      case Part::sense:
+        p = sense_.parameters();
+        nn::append_parameters(p, pro_.parameters());
+        break;
+      case Part::fuse:
+        p = fuse0_.parameters();
+        nn::append_parameters(p, fuse2_.parameters());
+        nn::append_parameters(p, fuse_bn_.parameters());
+        break;
+      case Part::aggregate:
+        p = lstm_.parameters();
+        break;
+      case Part::act:
+        p = act_.parameters();
+        break;
+      case Part::critic:
+        p = critic_.parameters();
+        break;
+      case Part::decode:
+        p = decode_.parameters();
+        break;
+    }
+    return p;
+  }
+  /// Non-learnable state: the BatchNorm running statistics.
+  nn::ParameterList<S> buffers() {
+    nn::ParameterList<S> b = fuse_bn_.buffers();
+    nn::append_parameters(b, act_.buffers());
+    nn::append_parameters(b, critic_.buffers());
+    nn::append_parameters(b, decode_.buffers());
+    return b;
+  }
+
+  void set_frozen(Part part, bool on) {
+    for (auto* p : parameters(part)) p->frozen = on;
+  }
+  bool frozen(Part part) {
+    for (auto* p : parameters(part))
+      if (!p->frozen) return false;
+    return true;
+  }
+
+ private:
+  void check_inputs(const Tensor& views, const Tensor& proprio) const {
+    if (views.cols() != G::view_size)
+      throw std::invalid_argument(
+          "LookAroundModel::step: views have " + std::to_string(views.cols()) +
+          " values, the geometry's view has " + std::to_string(G::view_size));
+    if (proprio.cols() != proprio_features || proprio.rows() != views.rows())
+      throw std::invalid_argument("LookAroundModel::step: proprioception must be (batch, 3)");
+  }
+
+  ModelOptions options_;
+  ImageEncoder<G, S> sense_;
+  nn::Linear<S> pro_;
+  nn::ReLU<S> pro_relu_;
+  nn::Linear<S> fuse0_;
+  nn::ReLU<S> fuse_relu_;
+  nn::Linear<S> fuse2_;
+  nn::BatchNorm1d<S> fuse_bn_;
+  nn::LSTM<S> lstm_;
+  PolicyHead<S> act_, critic_;
+  ViewgridDecoder<G, S> decode_;
+  Tensor decode_in_;
+  typename ViewgridDecoder<G, S>::Cache decode_cache_;
+  // Backward's intermediate gradients, reused across calls.
+  Tensor dh_total_, dc_in_, g_dec_, g_logits_, g_act_in_, g_fused_, g_a_, g_b_, g_c_, g_pro_;
+};
+
+}  // namespace lookaround::model

@@ -1,0 +1,117 @@
+// The training loss of one batch of episodes and its backward pass through time: summed
+// reconstruction errors, actor-critic on the final -error (plus sidekick rewards), entropy bonus,
+// and cross entropy on demonstrated steps, as in the published code unless an option says not.
+#pragma once
+
+#include <cmath>
+#include <vector>
+
+#include "lookaround/nn/categorical.hpp"
+#include "lookaround/training/episode.hpp"
+
+namespace lookaround::training {
+
+enum class Advantage {
+  published,    ///< r_t + V(s_t+1) - V(s_t) before the last transition, r_t - V(s_t) at it
+  monte_carlo,  ///< R_t - V(s_t), R_t the return from t
+};
+
+struct LossOptions {
+  double lambda_rec = 1.0;           ///< weight of the reconstruction loss
+  double lambda_act = 1.0;           ///< weight of the policy, critic, entropy and imitation terms
+  double reward_scale = 1.0;         ///< multiplies the advantage in the policy loss
+  double shaped_reward_scale = 1.0;  ///< multiplies sidekick rewards (the published expert scale)
+  double critic_coeff = 1e-2;
+  double entropy_coeff = 1e-4;
+  double imitation_weight = 1e-3;  ///< cross entropy on demonstrated steps (published 1e-3)
+  Advantage advantage = Advantage::published;
+  bool normalize_advantage = false;  ///< divide advantages by their batch standard deviation
+};
+
+struct LossStats {
+  double reconstruction = 0;  ///< sum over glimpses of the batch-mean error
+  double final_error = 0;     ///< batch-mean error after the last glimpse
+  double policy = 0, critic = 0, entropy = 0, imitation = 0;
+  double total() const { return reconstruction + policy + critic + imitation - entropy; }
+};
+
+/// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
+/// returns the loss terms. The model must still hold the state `ep` was run with.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G, A, S>& ep,
+                        const LossOptions& o) {
+  using Tensor = nn::Tensor<S>;
+  const int T = ep.length;
+  const Eigen::Index B = ep.targets.rows();
+  LossStats stats;
+  for (const auto& e : ep.errors) stats.reconstruction += static_cast<double>(e.mean());
+  stats.final_error = static_cast<double>(ep.errors.back().mean());
+
+  // Rewards of the T-1 transitions, returns, values and advantages, all (batch, 1).
+  const int n = T - 1;
+  std::vector<Tensor> reward(n), ret(n), adv(n);
+  for (int t = 0; t < n; ++t) {
+    reward[t] = ep.shaped[t] * static_cast<S>(o.shaped_reward_scale);
+    if (t == n - 1) reward[t] -= ep.errors.back();
+  }
+  for (int t = n - 1; t >= 0; --t) ret[t] = t == n - 1 ? reward[t] : Tensor(reward[t] + ret[t + 1]);
+  auto value = [&](int t) -> const Tensor& { return ep.steps[t].value; };
+  for (int t = 0; t < n; ++t) {
+    const bool has_v = ep.steps[t].parts.critic;
+    if (!has_v) {
+      adv[t] = ret[t];
+    } else if (o.advantage == Advantage::published && t < n - 1 && ep.steps[t + 1].parts.critic) {
+      adv[t] = reward[t] + value(t + 1) - value(t);
+    } else {
+      adv[t] = ret[t] - value(t);
+    }
+    if (o.normalize_advantage && B > 1) {
+      const S mean = adv[t].mean();
+      const S sd = std::sqrt((adv[t].array() - mean).square().sum() / static_cast<S>(B - 1));
+      adv[t] = (adv[t].array() - mean) / (sd + S(1e-8));
+    }
+  }
+
+  Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went;
+  const S inv_b = S(1) / static_cast<S>(B);
+  for (int t = T - 1; t >= 0; --t) {
+    const auto& c = ep.steps[t];
+    nn::mse_loss(c.prediction, ep.targets, d_pred, o.lambda_rec);
+    const Tensor* dl = nullptr;
+    const Tensor* dv = nullptr;
+    if (t < n && c.parts.act) {
+      const nn::Categorical<S> dist(c.logits);
+      const auto& actions = ep.actions[t];
+      if (ep.from_model[t]) {
+        wlogp = adv[t] * static_cast<S>(-o.lambda_act * o.reward_scale) * inv_b;
+        went = Tensor::Constant(B, 1, static_cast<S>(-o.lambda_act * o.entropy_coeff) * inv_b);
+        stats.policy -=
+            o.reward_scale *
+            static_cast<double>((dist.log_prob(actions).array() * adv[t].array()).mean());
+        stats.entropy += o.entropy_coeff * static_cast<double>(dist.entropy().mean());
+      } else {
+        wlogp.resize(0, 0);
+        went.resize(0, 0);
+      }
+      dist.policy_gradient(actions, wlogp, went, d_logits);
+      if (ep.supervised[t]) {
+        const Tensor w =
+            Tensor::Constant(B, 1, static_cast<S>(o.lambda_act * o.imitation_weight) * inv_b);
+        dist.cross_entropy_gradient(actions, w, d_ce);
+        d_logits += d_ce;
+        stats.imitation +=
+            o.imitation_weight * static_cast<double>(dist.cross_entropy(actions).mean());
+      }
+      dl = &d_logits;
+    }
+    if (t < n && c.parts.critic) {
+      d_value = (c.value - ret[t]) * static_cast<S>(2 * o.lambda_act * o.critic_coeff) * inv_b;
+      stats.critic += o.critic_coeff * static_cast<double>((c.value - ret[t]).squaredNorm()) / B;
+      dv = &d_value;
+    }
+    model.backward_step(c, &d_pred, dl, dv, dh, dc);
+  }
+  return stats;
+}
+
+}  // namespace lookaround::training

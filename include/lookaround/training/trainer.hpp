@@ -1,0 +1,265 @@
+// Trainer: epochs of batched episodes with Adam, gradient clipping, validation every epoch, the
+// best and last checkpoints, a metrics CSV and a progress bar. One-view pretraining is the same
+// trainer with episode_length 1; the exploration policy and the sidekick hooks are template
+// parameters (policy classes), so `rnd-actions`, `lookaround` and `lookaround+spl` share it.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lookaround/data/dataset.hpp"
+#include "lookaround/optim/clip_grad_norm.hpp"
+#include "lookaround/policies/learned_policy.hpp"
+#include "lookaround/training/actor_critic_loss.hpp"
+#include "lookaround/training/model_state.hpp"
+#include "lookaround/training/progress.hpp"
+
+namespace lookaround::training {
+
+struct TrainOptions {
+  int episode_length = 4;  ///< T glimpses (1 = one-view pretraining)
+  int batch_size = 32;
+  int epochs = 10;
+  double lr = 1e-4;
+  double policy_lr = 0.0;  ///< learning rate of ACT and the critic; 0 = lr
+  double weight_decay = 1e-6;
+  double max_grad_norm = 10.0;
+  bool freeze_sense_fuse = true;  ///< phase 2 freezes SENSE and FUSE (ignored when T = 1)
+  LossOptions loss;
+  std::uint64_t seed = 1;
+  std::size_t max_val_items = 0;  ///< validate on at most this many viewgrids (0 = all)
+  /// Phase 2 curriculum: the first this many epochs move at random (DECODE and the LSTM learn to
+  /// use several glimpses, the critic its values) before the learned policy takes over; without
+  /// it the policy can settle on motions that only look better to an untrained decoder.
+  int random_warmup_epochs = 0;
+  /// Elevations episodes may start at (empty: any view); azimuths are always uniform.
+  std::vector<int> start_elevations;
+  bool greedy_validation = false;
+  std::filesystem::path run_dir;  ///< where metrics.csv and checkpoints go (empty: nowhere)
+  std::string label = "train";    ///< names the files: <label>.csv, <label>_best.ckpt, ...
+  bool progress = true;
+};
+
+struct EpochRecord {
+  int epoch = 0;  ///< 1-based
+  long iterations = 0;
+  double loss = 0, train_error = 0, entropy = 0, val_error = 0, seconds = 0;
+};
+
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float,
+          class Explore = policies::LearnedPolicy, class Reward = NoRewardShaping,
+          class Imitate = NoImitation>
+class Trainer {
+ public:
+  using Model = model::LookAroundModel<G, A, S>;
+  using Env = LookAroundEnv<G, A, S>;
+  static_assert(policies::ExplorationPolicy<Explore, Env, S>,
+                "Trainer: Explore must satisfy lookaround::policies::ExplorationPolicy");
+  static_assert(RewardShaper<Reward, Env>, "Trainer: Reward must satisfy RewardShaper");
+  static_assert(Imitation<Imitate, Env>, "Trainer: Imitate must satisfy Imitation");
+
+  Trainer(Model& model, TrainOptions options, Explore explore = {}, Reward reward = {},
+          Imitate imitate = {})
+      : model_(model),
+        o_(std::move(options)),
+        explore_(std::move(explore)),
+        reward_(std::move(reward)),
+        imitate_(std::move(imitate)),
+        rng_(o_.seed) {
+    if (o_.episode_length < 1) throw std::invalid_argument("Trainer: episode_length must be >= 1");
+    if (o_.batch_size < 2)
+      throw std::invalid_argument("Trainer: batch_size must be >= 2 (BatchNorm)");
+    const bool phase2 = o_.episode_length > 1 && o_.freeze_sense_fuse;
+    model_.set_frozen(model::Part::sense, phase2);
+    model_.set_frozen(model::Part::fuse, phase2);
+    adam_.emplace(model_.parameters(), o_.lr, 0.9, 0.999, 1e-8, o_.weight_decay);
+    if (o_.policy_lr > 0) {
+      adam_->set_lr("act.", o_.policy_lr);
+      adam_->set_lr("critic.", o_.policy_lr);
+    }
+  }
+
+  Explore& exploration() { return explore_; }
+  Reward& reward_shaper() { return reward_; }
+  Imitate& imitation() { return imitate_; }
+  optim::Adam<S>& optimizer() { return *adam_; }
+  Rng& rng() { return rng_; }
+  const std::vector<EpochRecord>& history() const { return history_; }
+  int epochs_done() const { return epochs_done_; }
+  double best_val_error() const { return best_val_; }
+  /// The per-channel mean inputs are centred with (fit() sets it from the training split).
+  void set_mean(const std::array<double, G::channels>& mean) { mean_ = mean; }
+
+  /// Trains until options.epochs epochs are done (continuing after a resume()).
+  void fit(const Dataset<G>& data) {
+    if (data.train.size() < static_cast<std::size_t>(o_.batch_size))
+      throw std::invalid_argument("Trainer: the training split has fewer viewgrids than a batch");
+    mean_ = data.mean();
+    const long batches = static_cast<long>(data.train.size()) / o_.batch_size;
+    Progress progress(o_.label, batches * (o_.epochs - epochs_done_), o_.progress);
+    long done = 0;
+    for (int epoch = epochs_done_; epoch < o_.epochs; ++epoch) {
+      const double t0 = progress.seconds();
+      EpochRecord rec;
+      rec.epoch = epoch + 1;
+      std::vector<std::size_t> order(data.train.size());
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      for (std::size_t k = order.size(); k > 1; --k)
+        std::swap(order[k - 1], order[uniform_index(rng_, k)]);
+      model_.set_training(true);
+      for (long b = 0; b < batches; ++b) {
+        const std::vector<std::size_t> items(order.begin() + b * o_.batch_size,
+                                             order.begin() + (b + 1) * o_.batch_size);
+        const LossStats s = iteration(data.train, items, epoch);
+        rec.loss += s.total() / batches;
+        rec.train_error += s.final_error / batches;
+        rec.entropy += s.entropy / batches;
+        ++iterations_;
+        progress.update(++done, epoch + 1, o_.epochs, b + 1, batches, s.total(),
+                        history_.empty() ? -1.0 : history_.back().val_error);
+      }
+      rec.iterations = iterations_;
+      rec.val_error = validate(data.val.size() ? data.val : data.train);
+      rec.seconds = progress.seconds() - t0;
+      history_.push_back(rec);
+      epochs_done_ = epoch + 1;
+      const bool best = rec.val_error < best_val_;
+      if (best) best_val_ = rec.val_error, best_epoch_ = epochs_done_;
+      write_outputs(rec, best);
+    }
+  }
+
+  /// One optimisation step on the given training items; returns the loss terms.
+  LossStats iteration(const DatasetSplit<G>& split, const std::vector<std::size_t>& items,
+                      int epoch) {
+    batch_ = preprocess<S>(split.viewgrids.select(items), mean_);
+    Env env(batch_);
+    reset(env, rng_);
+    const bool learn = o_.episode_length > 1 && Explore::learned;
+    episode_.run(model_, env, o_.episode_length, explore_, reward_, imitate_, items, epoch, rng_,
+                 learn, false, epoch < o_.random_warmup_epochs);
+    adam_->zero_grad();
+    const LossStats s = backpropagate(model_, episode_, o_.loss);
+    if (!std::isfinite(s.total()))
+      throw std::runtime_error("Trainer: the loss became " + std::to_string(s.total()) +
+                               " at iteration " + std::to_string(iterations_ + 1));
+    optim::clip_grad_norm(model_.parameters(), o_.max_grad_norm);
+    adam_->step();
+    return s;
+  }
+
+  /// Mean final error (with seen views pasted in) over the split, from seeded start views, with
+  /// the model in evaluation mode.
+  double validate(const DatasetSplit<G>& split) {
+    model_.set_training(false);
+    Rng vrng(o_.seed ^ 0x76616c6964ULL);
+    Explore eval = explore_;
+    if constexpr (requires { eval.greedy; }) eval.greedy = o_.greedy_validation;
+    NoRewardShaping no_reward;
+    NoImitation no_imitation;
+    const std::size_t n =
+        o_.max_val_items ? std::min(o_.max_val_items, split.size()) : split.size();
+    double sum = 0;
+    for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(o_.batch_size)) {
+      std::vector<std::size_t> items;
+      for (std::size_t i = lo; i < std::min(n, lo + o_.batch_size); ++i) items.push_back(i);
+      const auto batch = preprocess<S>(split.viewgrids.select(items), mean_);
+      Env env(batch);
+      reset(env, vrng);
+      episode_.run(model_, env, o_.episode_length, eval, no_reward, no_imitation, items, 0, vrng,
+                   false, true);
+      sum += static_cast<double>(episode_.errors.back().sum());
+    }
+    model_.set_training(true);
+    return n ? sum / static_cast<double>(n) : 0.0;
+  }
+
+  /// Everything needed to continue exactly: model, optimizer, RNG, counters, the data's mean.
+  Checkpoint<S> checkpoint() const {
+    Checkpoint<S> ck;
+    ck.shape = checkpoint_shape<G, A, S>();
+    auto& m = const_cast<Model&>(model_);
+    store_tensors(m.parameters(), ck);
+    store_tensors(m.buffers(), ck);
+    store_optimizer(*adam_, ck);
+    ck.meta["rng"] = rng_state(rng_);
+    ck.meta["epochs_done"] = std::to_string(epochs_done_);
+    ck.meta["iterations"] = std::to_string(iterations_);
+    ck.meta["best_val_error"] = exact(best_val_);
+    ck.meta["best_epoch"] = std::to_string(best_epoch_);
+    std::string mean;
+    for (double v : mean_) {
+      if (!mean.empty()) mean += ',';
+      mean += exact(v);
+    }
+    ck.meta["mean"] = mean;
+    ck.meta["episode_length"] = std::to_string(o_.episode_length);
+    return ck;
+  }
+  /// Continues a run from a checkpoint written by checkpoint() / fit().
+  void resume(const std::filesystem::path& path) {
+    const auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
+    restore_tensors(model_.parameters(), ck);
+    restore_tensors(model_.buffers(), ck);
+    restore_optimizer(*adam_, ck);
+    restore_rng(rng_, ck.value("rng"));
+    epochs_done_ = std::stoi(ck.value("epochs_done"));
+    iterations_ = std::stol(ck.value("iterations"));
+    best_val_ = std::stod(ck.value("best_val_error"));
+    best_epoch_ = std::stoi(ck.value("best_epoch"));
+  }
+
+  std::filesystem::path last_checkpoint() const { return o_.run_dir / (o_.label + "_last.ckpt"); }
+  std::filesystem::path best_checkpoint() const { return o_.run_dir / (o_.label + "_best.ckpt"); }
+
+ private:
+  // Doubles in checkpoint metadata round-trip exactly.
+  static std::string exact(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+  }
+  void reset(Env& env, Rng& rng) const {
+    if (o_.start_elevations.empty()) return env.reset(rng);
+    std::vector<GridPosition> starts(env.size());
+    for (auto& s : starts)
+      s = {o_.start_elevations[uniform_index(rng, o_.start_elevations.size())],
+           uniform_int(rng, G::azimuths)};
+    env.reset(starts);
+  }
+  void write_outputs(const EpochRecord& r, bool best) {
+    if (o_.run_dir.empty()) return;
+    std::filesystem::create_directories(o_.run_dir);
+    const auto csv = o_.run_dir / (o_.label + ".csv");
+    const bool fresh = !std::filesystem::exists(csv);
+    std::ofstream out(csv, std::ios::app);
+    if (fresh) out << "epoch,iterations,loss,train_error,entropy,val_error,seconds\n";
+    out << r.epoch << ',' << r.iterations << ',' << r.loss << ',' << r.train_error << ','
+        << r.entropy << ',' << r.val_error << ',' << r.seconds << '\n';
+    const auto ck = checkpoint();
+    save_checkpoint(last_checkpoint(), ck);
+    if (best) save_checkpoint(best_checkpoint(), ck);
+  }
+
+  Model& model_;
+  TrainOptions o_;
+  Explore explore_;
+  Reward reward_;
+  Imitate imitate_;
+  Rng rng_;
+  std::optional<optim::Adam<S>> adam_;
+  std::array<double, G::channels> mean_{};
+  ViewgridBatch<G, S> batch_;
+  Episode<G, A, S> episode_;
+  std::vector<EpochRecord> history_;
+  int epochs_done_ = 0, best_epoch_ = 0;
+  long iterations_ = 0;
+  double best_val_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace lookaround::training

@@ -1,0 +1,158 @@
+#include <catch2/catch.hpp>
+#include <lookaround/model/look_around_model.hpp>
+#include <support/gradcheck.hpp>
+
+using namespace lookaround;
+using namespace lookaround::testing;
+
+namespace {
+using Tiny = Geometry<2, 3, 8, 8, 1>;
+using TinyActions = ActionSpace<3, 3>;
+using TinyModel = model::LookAroundModel<Tiny, TinyActions, double>;
+
+struct Inputs {
+  std::vector<nn::Tensor<double>> views, proprio, r_pred, r_logits, r_value;
+};
+
+Inputs make_inputs(int T, int B, Rng& rng) {
+  Inputs in;
+  for (int t = 0; t < T; ++t) {
+    in.views.push_back(random_tensor(B, Tiny::view_size, rng));
+    nn::Tensor<double> p(B, 3);
+    for (int b = 0; b < B; ++b)
+      p.row(b) << uniform_int(rng, 3) - 1, uniform_int(rng, 3) - 1, uniform_int(rng, 2);
+    in.proprio.push_back(p);
+    in.r_pred.push_back(random_tensor(B, Tiny::grid_size, rng));
+    in.r_logits.push_back(random_tensor(B, TinyActions::size, rng));
+    in.r_value.push_back(random_tensor(B, 1, rng));
+  }
+  return in;
+}
+
+// The test loss: a fixed random linear function of every output of every glimpse.
+double run(TinyModel& m, const Inputs& in, std::vector<TinyModel::StepCache>& caches) {
+  double loss = 0;
+  const int T = static_cast<int>(in.views.size());
+  caches.resize(static_cast<std::size_t>(T));
+  auto state = m.zero_state(in.views[0].rows());
+  for (int t = 0; t < T; ++t) {
+    auto& c = caches[static_cast<std::size_t>(t)];
+    m.step(in.views[t], in.proprio[t], t, t == 0 ? state : caches[t - 1].state, c);
+    loss += weighted_sum(c.prediction, in.r_pred[t]) + weighted_sum(c.logits, in.r_logits[t]) +
+            weighted_sum(c.value, in.r_value[t]);
+  }
+  return loss;
+}
+}  // namespace
+
+TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
+          "[model][gradcheck]") {
+  for (bool normalize : {true, false}) {
+    CAPTURE(normalize);
+    Rng rng(3);
+    model::ModelOptions options;
+    options.init = nn::Init::pytorch;
+    options.normalize_decoder_input = normalize;
+    options.temperature = 1.5;
+    TinyModel m(options);
+    m.reset_parameters(rng);
+    m.set_training(true);
+    const Inputs in = make_inputs(3, 4, rng);
+    std::vector<TinyModel::StepCache> caches;
+    run(m, in, caches);
+    for (auto* p : m.parameters()) p->zero_grad();
+    nn::Tensor<double> dh, dc;
+    for (int t = 2; t >= 0; --t)
+      m.backward_step(caches[t], &in.r_pred[t], &in.r_logits[t], &in.r_value[t], dh, dc);
+    std::vector<TinyModel::StepCache> scratch;
+    const auto loss = [&] { return run(m, in, scratch); };
+    for (auto* p : m.parameters()) {
+      CAPTURE(p->name);
+      if (p->name == "fuse.2.bias") {
+        // It feeds a training-mode BatchNorm, which removes any shift: its gradient is zero.
+        CHECK(p->grad.cwiseAbs().maxCoeff() < 1e-9);
+        continue;
+      }
+      CHECK(gradient_error(p->value, p->grad, loss, 1e-6, 24) < 1e-5);
+    }
+  }
+}
+
+TEST_CASE("frozen SENSE and FUSE get no gradient; the rest still learns", "[model]") {
+  Rng rng(4);
+  TinyModel m;
+  m.reset_parameters(rng);
+  m.set_frozen(model::Part::sense, true);
+  m.set_frozen(model::Part::fuse, true);
+  CHECK(m.frozen(model::Part::sense));
+  CHECK_FALSE(m.frozen(model::Part::aggregate));
+  const Inputs in = make_inputs(2, 3, rng);
+  std::vector<TinyModel::StepCache> caches;
+  run(m, in, caches);
+  for (auto* p : m.parameters()) p->zero_grad();
+  nn::Tensor<double> dh, dc;
+  for (int t = 1; t >= 0; --t)
+    m.backward_step(caches[t], &in.r_pred[t], &in.r_logits[t], &in.r_value[t], dh, dc);
+  for (auto* p : m.parameters(model::Part::sense)) CHECK(p->grad.isZero());
+  for (auto* p : m.parameters(model::Part::fuse)) CHECK(p->grad.isZero());
+  for (auto* p : m.parameters(model::Part::aggregate)) CHECK_FALSE(p->grad.isZero());
+  for (auto* p : m.parameters(model::Part::decode)) CHECK_FALSE(p->grad.isZero());
+}
+
+TEST_CASE("parameter names follow the published state_dict", "[model]") {
+  model::LookAroundModel<sun360, paper_actions, float> m;
+  std::vector<std::string> names;
+  for (auto* p : m.parameters()) names.push_back(p->name);
+  for (const char* expected :
+       {"sense_im.0.weight", "sense_im.3.weight", "sense_im.6.bias", "sense_im.10.weight",
+        "sense_pro.0.weight", "fuse.0.weight", "fuse.2.bias", "fuse.3.weight",
+        "aggregate.weight_ih_l0", "aggregate.bias_hh_l0", "act.0.weight", "act.4.weight",
+        "act.5.bias", "critic.5.weight", "decode.0.weight", "decode.1.weight", "decode.4.weight",
+        "decode.6.weight", "decode.8.bias"})
+    CHECK(std::find(names.begin(), names.end(), expected) != names.end());
+  CHECK(m.parameters(model::Part::act).back()->value.cols() == 25);
+}
+
+template <class G>
+void check_shapes() {
+  Rng rng(5);
+  model::LookAroundModel<G, paper_actions, float> m;
+  m.reset_parameters(rng);
+  m.set_training(false);
+  typename decltype(m)::StepCache c;
+  const nn::Tensor<float> views = nn::Tensor<float>::Random(2, G::view_size);
+  const nn::Tensor<float> pro = nn::Tensor<float>::Zero(2, 3);
+  m.step(views, pro, 0, m.zero_state(2), c);
+  CHECK(c.prediction.rows() == 2);
+  CHECK(c.prediction.cols() == G::grid_size);
+  CHECK(c.logits.cols() == 25);
+  CHECK(c.value.cols() == 1);
+  CHECK(c.prediction.allFinite());
+  // The act-only path skips DECODE and gives the same logits.
+  typename decltype(m)::StepCache a;
+  m.step(views, pro, 0, m.zero_state(2), a, {false, true, false});
+  CHECK(a.prediction.size() == 0);
+  CHECK(a.logits.isApprox(c.logits));
+  nn::Tensor<float> decoded;
+  m.decode(a.state, decoded);
+  CHECK(decoded.isApprox(c.prediction));
+}
+
+TEST_CASE("the model instantiates for every view size with no per-size layer list", "[model]") {
+  check_shapes<sun360>();
+  check_shapes<modelnet>();
+  check_shapes<sun360_16>();
+  check_shapes<Geometry<2, 4, 64, 64, 1>>();
+}
+
+TEST_CASE("bad inputs are refused with a message", "[model]") {
+  TinyModel m;
+  TinyModel::StepCache c;
+  const nn::Tensor<double> views = nn::Tensor<double>::Zero(2, Tiny::view_size + 1);
+  const nn::Tensor<double> pro = nn::Tensor<double>::Zero(2, 3);
+  CHECK_THROWS_WITH(m.step(views, pro, 0, m.zero_state(2), c), Catch::Contains("views have 65"));
+  const nn::Tensor<double> ok = nn::Tensor<double>::Zero(2, Tiny::view_size);
+  const nn::Tensor<double> bad_pro = nn::Tensor<double>::Zero(2, 2);
+  CHECK_THROWS_WITH(m.step(ok, bad_pro, 0, m.zero_state(2), c),
+                    Catch::Contains("proprioception must be (batch, 3)"));
+}
