@@ -117,5 +117,7 @@ TEST_CASE("image: a viewgrid picture puts the sky on top and azimuths left to ri
   for (auto v : text.pixels) lit += v == 255;
   CHECK(lit > 10);
   CHECK_THROWS_AS(fill_rectangle(canvas, 0, 0, 1, 1, {1, 2}), std::invalid_argument);
+  CHECK_THROWS_WITH(canvas.set(0, 0, {1, 2}), Catch::Contains("needs 1 or 3 values, got 2"));
+  CHECK_NOTHROW(canvas.set(-1, 0, {1, 2}));  // outside: clipped before anything is read
   CHECK(to_gray(Image(1, 1, 3, 100)).pixels == std::vector<std::uint8_t>{100});
 }

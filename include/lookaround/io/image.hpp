@@ -42,6 +42,9 @@ struct Image {
   /// channel). Pixels outside the image are ignored so that shapes may be clipped.
   void set(int x, int y, const std::vector<std::uint8_t>& colour) {
     if (!contains(x, y)) return;
+    if (colour.size() != 1 && colour.size() < static_cast<std::size_t>(channels))
+      throw std::invalid_argument("Image::set: a colour needs 1 or " + std::to_string(channels) +
+                                  " values, got " + std::to_string(colour.size()));
     for (int c = 0; c < channels; ++c)
       at(x, y, c) = colour[colour.size() == 1 ? 0 : static_cast<std::size_t>(c)];
   }
