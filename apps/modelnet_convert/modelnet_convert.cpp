@@ -9,15 +9,20 @@
 #include <iostream>
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/objects/modelnet_folder.hpp>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
+#ifdef LOOKAROUND_HAVE_HDF5
+#include <lookaround/adapters/hdf5.hpp>
+#endif
 
 namespace {
 constexpr const char* usage = R"(usage: lookaround_modelnet_convert ROOT OUTPUT [options]
 
 Renders every mesh of a folder in ModelNet's layout, ROOT/<category>/{train,test}/*.off, into a
-dataset file (lookaround's native format, read with load_native<modelnet>). Each object is
+dataset file: OUTPUT ending in .h5 or .hdf5 is written as HDF5 in the published layout (when this
+build has HDF5 support), any other name in lookaround's native format (load_native<modelnet>). Each object is
 centred and scaled to the unit sphere, lit by one light at one of 2 azimuths x 4 elevations, and
 rendered as 6 elevations x 10 azimuths of 32 x 32 grayscale views.
 
@@ -38,6 +43,12 @@ options:
 exit status: 0 on success (even with skipped files), 1 on bad usage or input, 2 if no mesh
 could be converted.
 )";
+
+bool wants_hdf5(const std::string& path) {
+  const auto dot = path.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  return ext == ".h5" || ext == ".hdf5";
+}
 
 template <class T>
 bool parse_number(std::string_view s, T& out) {
@@ -75,7 +86,14 @@ int run(const std::string& root, const std::string& output, lookaround::ModelNet
                  "lookaround_modelnet_convert: no mesh could be converted; nothing written\n");
     return 2;
   }
+#ifdef LOOKAROUND_HAVE_HDF5
+  if (wants_hdf5(output))
+    lookaround::save_hdf5(output, d);
+  else
+    lookaround::save_native(output, d);
+#else
   lookaround::save_native(output, d);
+#endif
   std::fprintf(stderr, "wrote %s\n", output.c_str());
   return 0;
 }
@@ -134,6 +152,12 @@ int main(int argc, char** argv) {
   }
   try {
     const std::string root(positional[0]), output(positional[1]);
+#ifndef LOOKAROUND_HAVE_HDF5
+    if (wants_hdf5(output))
+      throw std::runtime_error(
+          "this build has no HDF5 support (LOOKAROUND_WITH_HDF5=OFF): name "
+          "the output something other than .h5 / .hdf5 for the native format");
+#endif
     return view_size == 32 ? run<lookaround::modelnet>(root, output, opt, quiet)
                            : run<lookaround::modelnet_16>(root, output, opt, quiet);
   } catch (const std::exception& e) {

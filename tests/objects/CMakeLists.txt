@@ -7,4 +7,8 @@ if(TARGET lookaround_modelnet_convert)
   target_compile_definitions(test_objects PRIVATE
     LOOKAROUND_MODELNET_CONVERT="$<TARGET_FILE:lookaround_modelnet_convert>")
   add_dependencies(test_objects lookaround_modelnet_convert)
+  if(LOOKAROUND_WITH_HDF5)  # the program then writes .h5 outputs too
+    target_link_libraries(test_objects PRIVATE lookaround::hdf5)
+    target_compile_definitions(test_objects PRIVATE LOOKAROUND_TEST_HDF5)
+  endif()
 endif()

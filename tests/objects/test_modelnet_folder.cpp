@@ -8,6 +8,9 @@
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/objects/modelnet_folder.hpp>
 #include <sstream>
+#ifdef LOOKAROUND_TEST_HDF5
+#include <lookaround/adapters/hdf5.hpp>
+#endif
 
 using namespace lookaround;
 namespace fs = std::filesystem;
@@ -116,6 +119,16 @@ TEST_CASE("the lookaround_modelnet_convert program", "[modelnet][program]") {
   CHECK(loaded.category_names == direct.dataset.category_names);
   CHECK(loaded.test.viewgrids.storage() == direct.dataset.test.viewgrids.storage());
   CHECK(loaded.train.labels == direct.dataset.train.labels);
+#ifdef LOOKAROUND_TEST_HDF5
+  const fs::path h5 = root / "objects.h5";
+  CHECK(std::system((std::string(LOOKAROUND_MODELNET_CONVERT) + " " + root.string() + " " +
+                     h5.string() + " --val-share 0.34 --seed 5 --view-size 16 --quiet 2> /dev/null")
+                        .c_str()) == 0);
+  const Dataset<modelnet_16> from_h5 = load_hdf5<modelnet_16>(h5);
+  CHECK(from_h5.test.viewgrids.storage() == direct.dataset.test.viewgrids.storage());
+  CHECK(from_h5.test.labels == direct.dataset.test.labels);
+  CHECK(from_h5.category_names == direct.dataset.category_names);
+#endif
   // Help, bad usage and an empty folder.
   CHECK(std::system((std::string(LOOKAROUND_MODELNET_CONVERT) + " --help > /dev/null").c_str()) ==
         0);

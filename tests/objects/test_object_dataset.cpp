@@ -72,10 +72,11 @@ TEST_CASE("make_object_dataset: splits, labels, determinism", "[procedural][data
     const int light = static_cast<int>(d.train.label("light")[i]);
     if (light != 0 && light != 3) continue;
     double top = 0, bottom = 0;
-    for (int j = 0; j < G::azimuths; ++j) {
-      top += d.train.viewgrids.view(i, G::elevations - 1, j).cast<double>().sum();
-      bottom += d.train.viewgrids.view(i, 0, j).cast<double>().sum();
-    }
+    for (int j = 0; j < G::azimuths; ++j)
+      for (int k = 0; k < G::view_size; ++k) {
+        top += d.train.viewgrids.data()[d.train.viewgrids.offset(i, G::elevations - 1, j) + k];
+        bottom += d.train.viewgrids.data()[d.train.viewgrids.offset(i, 0, j) + k];
+      }
     INFO("object " << i << " light " << light);
     CHECK((light == 3 ? top > bottom : bottom > top));
   }

@@ -98,8 +98,16 @@ inline Mesh rod_mesh(const Eigen::Vector3f& from, const Eigen::Vector3f& to, flo
   const Eigen::Vector3f d = to - from;
   const float len = d.norm();
   Mesh m = cylinder_mesh(Eigen::Vector3f::Zero(), radius, len, segments);
-  const Eigen::Quaternionf q = Eigen::Quaternionf::FromTwoVectors(Eigen::Vector3f::UnitZ(), d);
-  m.transform(Eigen::Translation3f(from) * q);
+  if (!(len > 0)) return m;
+  // A right-handed frame (u, v, axis) by hand: Quaternion::FromTwoVectors would pull in an SVD
+  // (and, with it, GCC 12's false AVX-512 warnings under the sanitizers).
+  const Eigen::Vector3f axis = d / len;
+  const Eigen::Vector3f helper =
+      std::abs(axis.x()) < 0.9f ? Eigen::Vector3f::UnitX() : Eigen::Vector3f::UnitY();
+  const Eigen::Vector3f u = axis.cross(helper).normalized(), v = axis.cross(u);
+  Eigen::Matrix3f basis;
+  basis << u, v, axis;
+  for (auto& p : m.vertices) p = from + basis * p;
   return m;
 }
 
