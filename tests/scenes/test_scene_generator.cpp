@@ -44,6 +44,11 @@ TEST_CASE("scenes: the same seed gives the same bytes, however the work is split
   }
   const auto again = generate_scene_viewgrids<sun360>(cats, 42);
   CHECK(again.storage() == all.storage());
+  const int threads = thread_count();
+  set_thread_count(3);
+  const auto three = generate_scene_viewgrids<sun360>(cats, 42);
+  set_thread_count(threads);
+  CHECK(three.storage() == all.storage());
   const auto& one = all;
   // Another seed, or the same seed for another item, gives another scene.
   const auto other = generate_scene_viewgrids<sun360>(cats, 43);
