@@ -1,10 +1,17 @@
 #include <catch2/catch.hpp>
+#include <lookaround/nn/batch_norm1d.hpp>
+#include <lookaround/nn/leaky_relu.hpp>
+#include <lookaround/nn/lstm.hpp>
 #include <lookaround/nn/relu.hpp>
 #include <support/fixture.hpp>
 #include <support/gradcheck.hpp>
 
 using namespace lookaround;
 using namespace lookaround::testing;
+
+// Every layer of this half of the nn folder is a Module an updater or checkpoint can walk.
+static_assert(nn::Module<nn::ReLU<float>> && nn::Module<nn::LeakyReLU<double>>);
+static_assert(nn::Module<nn::BatchNorm1d<float>> && nn::Module<nn::LSTM<double>>);
 
 TEST_CASE("ReLU forward and backward by hand", "[nn][relu]") {
   nn::ReLU<double> relu;
