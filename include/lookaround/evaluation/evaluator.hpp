@@ -1,0 +1,100 @@
+// The paper's evaluation protocol: every viewgrid of a split explored from every one of its N*M
+// start views by one model and any exploration policy, with seen views pasted into each
+// prediction; the error after every glimpse, summarised as average / adversarial / per-glimpse.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "lookaround/evaluation/episode_errors.hpp"
+#include "lookaround/training/episode.hpp"
+#include "lookaround/viewgrid/transforms.hpp"
+
+namespace lookaround::evaluation {
+
+struct EvaluationOptions {
+  /// T glimpses per episode; may exceed the T the model was trained for (1 = one-view).
+  int episode_length = 4;
+  /// Episodes per forward pass (the model runs in evaluation mode, so this changes speed only).
+  std::size_t batch_size = 64;
+  /// Evaluate the first this many viewgrids (0 = all).
+  std::size_t max_viewgrids = 0;
+  /// Paste seen views into the predictions ("memorize views", as published).
+  bool memorize = true;
+  /// Seeds the draws of sampling policies (the learned one unless greedy, random motion).
+  std::uint64_t seed = 1;
+};
+
+/// Every episode's error after each glimpse: viewgrid v of `viewgrids` from start s = e * M + a,
+/// with `mean` the per-channel mean the model's inputs are centred with. Leaves the model in
+/// evaluation mode. Any policies::ExplorationPolicy plugs in.
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
+EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
+                              const ViewgridBatch<G, std::uint8_t>& viewgrids,
+                              const std::array<double, G::channels>& mean, Policy&& policy,
+                              const EvaluationOptions& options = {}) {
+  using Env = LookAroundEnv<G, A, S>;
+  using P = std::remove_cvref_t<Policy>;
+  static_assert(policies::ExplorationPolicy<P, Env, S>,
+                "evaluate: the policy must satisfy lookaround::policies::ExplorationPolicy");
+  if (options.episode_length < 1)
+    throw std::invalid_argument("evaluate: episode_length must be >= 1, got " +
+                                std::to_string(options.episode_length));
+  if (options.batch_size < 1) throw std::invalid_argument("evaluate: batch_size must be >= 1");
+  for (double m : mean)
+    if (!std::isfinite(m)) throw std::invalid_argument("evaluate: the channel mean is not finite");
+  const std::size_t n =
+      options.max_viewgrids ? std::min(options.max_viewgrids, viewgrids.size()) : viewgrids.size();
+  if (n == 0) throw std::invalid_argument("evaluate: no viewgrids to evaluate");
+  const int T = options.episode_length;
+  EpisodeErrors errors(n, G::views, T);
+  model.set_training(false);
+  Rng rng(options.seed);
+  training::NoRewardShaping no_reward;
+  training::NoImitation no_imitation;
+  training::Episode<G, A, S> episode;
+  const std::size_t episodes = n * G::views;
+  std::vector<std::size_t> items;
+  std::vector<GridPosition> starts;
+  for (std::size_t lo = 0; lo < episodes; lo += options.batch_size) {
+    const std::size_t hi = std::min(episodes, lo + options.batch_size);
+    items.clear();
+    starts.clear();
+    for (std::size_t k = lo; k < hi; ++k) {
+      const int s = static_cast<int>(k % G::views);
+      items.push_back(k / G::views);
+      starts.push_back({s / G::azimuths, s % G::azimuths});
+    }
+    const auto batch = preprocess<S>(viewgrids.select(items), mean);
+    Env env(batch);
+    env.reset(starts);
+    episode.run(model, env, T, policy, no_reward, no_imitation, items, 0, rng, false,
+                options.memorize);
+    for (std::size_t k = lo; k < hi; ++k)
+      for (int t = 0; t < T; ++t) {
+        const double e = static_cast<double>(
+            episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(k - lo), 0));
+        if (!std::isfinite(e))
+          throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
+                                   " on viewgrid " + std::to_string(k / G::views));
+        errors.at(k / G::views, static_cast<int>(k % G::views), t) = e;
+      }
+  }
+  return errors;
+}
+
+/// The summary (x 1000) of evaluate_errors.
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
+MethodResult evaluate(model::LookAroundModel<G, A, S>& model,
+                      const ViewgridBatch<G, std::uint8_t>& viewgrids,
+                      const std::array<double, G::channels>& mean, Policy&& policy,
+                      const EvaluationOptions& options = {}) {
+  return summarize(evaluate_errors(model, viewgrids, mean, std::forward<Policy>(policy), options));
+}
+
+}  // namespace lookaround::evaluation

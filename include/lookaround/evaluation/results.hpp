@@ -1,0 +1,171 @@
+// Results: each method's summary by name, in the order methods were added, and its three
+// renderings: a markdown table (stdout), results.json and results.csv.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lookaround/evaluation/episode_errors.hpp"
+
+namespace lookaround::evaluation {
+
+class Results {
+ public:
+  /// Adds or replaces a method (a replaced method keeps its place).
+  void set(const std::string& name, MethodResult result) {
+    if (name.empty()) throw std::invalid_argument("Results: a method needs a name");
+    if (!methods_.count(name)) names_.push_back(name);
+    methods_[name] = std::move(result);
+  }
+  bool contains(const std::string& name) const { return methods_.count(name) != 0; }
+  const MethodResult& at(const std::string& name) const {
+    const auto it = methods_.find(name);
+    if (it == methods_.end()) throw std::out_of_range("Results: no method named '" + name + "'");
+    return it->second;
+  }
+  /// Method names in the order they were added.
+  const std::vector<std::string>& names() const { return names_; }
+  std::size_t size() const { return names_.size(); }
+  /// The longest per_t of any method.
+  std::size_t max_glimpses() const {
+    std::size_t t = 0;
+    for (const auto& [name, r] : methods_) t = std::max(t, r.per_t.size());
+    return t;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::map<std::string, MethodResult> methods_;
+};
+
+namespace detail {
+inline std::string number(double v, const char* format = "%.2f") {
+  if (!std::isfinite(v)) return "nan";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v);
+  return buf;
+}
+inline std::string json_number(double v) {
+  return std::isfinite(v) ? number(v, "%.6g") : "null";
+}
+inline std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  return out + "\"";
+}
+inline std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+// "" when there is no usable baseline, else the improvement in percent.
+inline std::string improvement(const Results& r, const std::string& name,
+                               const std::string& baseline, const char* format) {
+  if (!r.contains(baseline) || !(r.at(baseline).average > 0)) return "";
+  return number(improvement_percent(r.at(name).average, r.at(baseline).average), format);
+}
+inline void write_text(const std::filesystem::path& path, const std::string& text,
+                       const char* who) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw std::runtime_error(std::string(who) + ": cannot create " + path.string());
+  out << text;
+  out.close();
+  if (!out) throw std::runtime_error(std::string(who) + ": write error on " + path.string());
+}
+}  // namespace detail
+
+/// The markdown table: method, average, adversarial (x 1000), % better than `baseline` on the
+/// average (blank for the baseline itself or without one), and the per-glimpse errors.
+inline std::string markdown_table(const Results& r, const std::string& baseline = "one-view") {
+  std::ostringstream out;
+  out << "| method | average | adversarial | % better than " << baseline
+      << " (average) | per-t |\n|---|---:|---:|---:|---|\n";
+  for (const std::string& name : r.names()) {
+    const MethodResult& m = r.at(name);
+    std::string per_t;
+    for (double v : m.per_t) {
+      if (!per_t.empty()) per_t += ' ';
+      per_t += detail::number(v);
+    }
+    out << "| " << name << " | " << detail::number(m.average) << " | "
+        << detail::number(m.adversarial) << " | "
+        << (name == baseline ? std::string() : detail::improvement(r, name, baseline, "%.1f"))
+        << " | " << per_t << " |\n";
+  }
+  return out.str();
+}
+
+inline void print_table(std::ostream& out, const Results& r,
+                        const std::string& baseline = "one-view") {
+  out << markdown_table(r, baseline);
+}
+
+/// {"methods": {"<name>": {"average": ..., "adversarial": ..., "per_t": [...]}, ...}}
+inline std::string to_json(const Results& r) {
+  std::string out = "{\n  \"methods\": {";
+  for (std::size_t k = 0; k < r.names().size(); ++k) {
+    const MethodResult& m = r.at(r.names()[k]);
+    out += k ? ",\n" : "\n";
+    out += "    " + detail::json_string(r.names()[k]) +
+           ": {\"average\": " + detail::json_number(m.average) +
+           ", \"adversarial\": " + detail::json_number(m.adversarial) + ", \"per_t\": [";
+    for (std::size_t t = 0; t < m.per_t.size(); ++t) {
+      if (t) out += ", ";
+      out += detail::json_number(m.per_t[t]);
+    }
+    out += "]}";
+  }
+  out += r.size() ? "\n  }\n}\n" : "}\n}\n";
+  return out;
+}
+
+/// method,average,adversarial,improvement_percent,error_t1,...,error_tT (blank where a method
+/// has fewer glimpses or there is no baseline).
+inline std::string to_csv(const Results& r, const std::string& baseline = "one-view") {
+  std::string out = "method,average,adversarial,improvement_percent";
+  const std::size_t T = r.max_glimpses();
+  for (std::size_t t = 1; t <= T; ++t) out += ",error_t" + std::to_string(t);
+  out += '\n';
+  for (const std::string& name : r.names()) {
+    const MethodResult& m = r.at(name);
+    out += detail::csv_field(name) + ',' + detail::number(m.average, "%.6g") + ',' +
+           detail::number(m.adversarial, "%.6g") + ',' +
+           (name == baseline ? std::string() : detail::improvement(r, name, baseline, "%.6g"));
+    for (std::size_t t = 0; t < T; ++t)
+      out += ',' + (t < m.per_t.size() ? detail::number(m.per_t[t], "%.6g") : std::string());
+    out += '\n';
+  }
+  return out;
+}
+
+inline void write_json(const std::filesystem::path& path, const Results& r) {
+  detail::write_text(path, to_json(r), "write_json");
+}
+inline void write_csv(const std::filesystem::path& path, const Results& r,
+                      const std::string& baseline = "one-view") {
+  detail::write_text(path, to_csv(r, baseline), "write_csv");
+}
+
+}  // namespace lookaround::evaluation
