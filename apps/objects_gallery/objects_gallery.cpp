@@ -37,7 +37,6 @@ int main(int argc, char** argv) {
   }
   try {
     using G = modelnet;
-    const char* light_names[4] = {"(below)", "(low)", "(high)", "(above)"};
     std::vector<std::pair<ObjectCategory, const char*>> cats;
     for (const auto& c : object_categories(ObjectGroup::training)) cats.emplace_back(c, "train");
     for (const auto& c : object_categories(ObjectGroup::heldout)) cats.emplace_back(c, "held-out");
@@ -59,7 +58,7 @@ int main(int argc, char** argv) {
       const int x = gap + static_cast<int>(k) % columns * (grid_w + gap);
       const int y = gap + static_cast<int>(k) / columns * (label + grid_h + gap);
       const std::string text = std::string(cats[k].first.name) + "  " + cats[k].second +
-                               "  light " + std::to_string(k % 4) + " " + light_names[k % 4];
+                               "  light " + std::to_string(k % 4);
       draw_text(gallery, x, y + 2, text, {0}, 2);
       blit(gallery, viewgrid_image(grids, k, opts), x, y + label);
     }
