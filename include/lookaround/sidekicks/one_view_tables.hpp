@@ -1,0 +1,190 @@
+// OneViewTables: how well the one-view model reconstructs each view of a viewgrid from each
+// single view alone -- the table both sidekicks are built from -- and its batched computation.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lookaround/core/parallel.hpp"
+#include "lookaround/model/look_around_model.hpp"
+#include "lookaround/training/progress.hpp"
+#include "lookaround/viewgrid/transforms.hpp"
+
+namespace lookaround::sidekicks {
+
+/// How coverage scores are brought to [0, 1]. The paper normalises over all (i, j) pairs of a
+/// viewgrid; the published create_utility_based_rewards.py normalises each target view j over
+/// the source views i instead.
+enum class CoverageNormalization { all_pairs, per_target };
+
+/// For `count` viewgrids, error(item, i, j): the MSE of absolute view j in the one-view model's
+/// reconstruction from absolute view i alone, mapped back from view i's agent frame to absolute
+/// azimuths. Stored without pasting the seen view (as the published coverage maps are), so that
+/// error(item, i, i) says how well the model reproduces the view it saw.
+template <ViewgridGeometry G>
+struct OneViewTables {
+  static constexpr int views = G::views;
+  std::size_t count = 0;
+  std::vector<float> view_error;  ///< count * V * V, laid out [item][from i][view j]
+
+  OneViewTables() = default;
+  explicit OneViewTables(std::size_t n) : count(n), view_error(n * views * views, 0.0f) {}
+
+  float error(std::size_t item, int from, int view) const {
+    return view_error[index(item, from, view)];
+  }
+  float& error(std::size_t item, int from, int view) { return view_error[index(item, from, view)]; }
+
+  /// MSE of the whole viewgrid reconstructed from view `from` alone. With `paste` the seen view
+  /// counts as exact, as in the published evaluation ("memorize views"): all views have the same
+  /// size, so the grid MSE is the mean of the per-view MSEs.
+  double grid_error(std::size_t item, int from, bool paste = true) const {
+    double sum = 0;
+    for (int j = 0; j < views; ++j)
+      if (!(paste && j == from)) sum += error(item, from, j);
+    return sum / views;
+  }
+  /// grid_error of every start view: the reward sidekick's input (V values).
+  std::vector<double> grid_errors(std::size_t item, bool paste = true) const {
+    std::vector<double> out(views);
+    for (int i = 0; i < views; ++i) out[static_cast<std::size_t>(i)] = grid_error(item, i, paste);
+    return out;
+  }
+
+  /// coverage(j | i) proportional to 1 / (1000 error(i, j) + 1e-8) (the published epsilon), then
+  /// min-max normalised to [0, 1]; V * V values laid out [i][j].
+  std::vector<float> coverage(std::size_t item,
+                              CoverageNormalization norm = CoverageNormalization::all_pairs) const {
+    std::vector<double> raw(static_cast<std::size_t>(views) * views);
+    for (int i = 0; i < views; ++i)
+      for (int j = 0; j < views; ++j)
+        raw[static_cast<std::size_t>(i * views + j)] =
+            1.0 / (1000.0 * static_cast<double>(error(item, i, j)) + 1e-8);
+    // Group g of the normalisation holds elements first(g) + stride * k, k < size.
+    const bool all = norm == CoverageNormalization::all_pairs;
+    const int groups = all ? 1 : views, size = all ? views * views : views,
+              stride = all ? 1 : views;
+    std::vector<float> out(raw.size());
+    for (int g = 0; g < groups; ++g) {
+      auto at = [&](int k) -> std::size_t { return static_cast<std::size_t>(g + stride * k); };
+      double lo = raw[at(0)], hi = raw[at(0)];
+      for (int k = 1; k < size; ++k) lo = std::min(lo, raw[at(k)]), hi = std::max(hi, raw[at(k)]);
+      for (int k = 0; k < size; ++k)
+        out[at(k)] = static_cast<float>((raw[at(k)] - lo) / (hi - lo + 1e-8));
+    }
+    return out;
+  }
+
+  /// Throws unless the table holds count * V * V finite, non-negative errors.
+  void validate(const std::string& what = "OneViewTables") const {
+    if (view_error.size() != count * views * views)
+      throw std::invalid_argument(what + ": " + std::to_string(view_error.size()) + " errors for " +
+                                  std::to_string(count) + " viewgrids of " + std::to_string(views) +
+                                  " x " + std::to_string(views) + " views");
+    for (float e : view_error)
+      if (!std::isfinite(e) || e < 0)
+        throw std::invalid_argument(what + ": an error is " + std::to_string(e) +
+                                    " (errors must be finite and non-negative)");
+  }
+
+ private:
+  std::size_t index(std::size_t item, int from, int view) const {
+    if (item >= count || from < 0 || from >= views || view < 0 || view >= views)
+      throw std::out_of_range("OneViewTables: (" + std::to_string(item) + ", " +
+                              std::to_string(from) + ", " + std::to_string(view) + ") is outside " +
+                              std::to_string(count) + " viewgrids of " + std::to_string(views) +
+                              " views");
+    return (item * views + static_cast<std::size_t>(from)) * views + static_cast<std::size_t>(view);
+  }
+};
+
+struct OneViewOptions {
+  /// Model rows per forward pass (viewgrids x views); at least one viewgrid's V views.
+  std::size_t batch_rows = 256;
+  bool progress = true;  ///< progress lines on stderr
+  std::string label = "one-view tables";
+};
+
+/// Runs the one-view model (glimpse t = 0, proprioception (0, 0, elevation), evaluation mode) on
+/// every view of every viewgrid, batched over viewgrids x views, and measures every view of
+/// every reconstruction. `mean` is the training split's per-channel mean the model was trained
+/// with. Leaves the model in evaluation mode.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+OneViewTables<G> compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
+                                         const ViewgridBatch<G, std::uint8_t>& viewgrids,
+                                         const std::array<double, G::channels>& mean,
+                                         const OneViewOptions& o = {}) {
+  constexpr int V = G::views;
+  OneViewTables<G> tables(viewgrids.size());
+  model.set_training(false);
+  const std::size_t per_chunk = std::max<std::size_t>(1, o.batch_rows / V);
+  const training::Progress progress(o.label, 1, false);  // its clock
+  const bool tty = training::stderr_is_terminal();
+  int last_decile = -1;
+  nn::Tensor<S> views, proprio;
+  typename model::LookAroundModel<G, A, S>::StepCache cache;
+  for (std::size_t lo = 0; lo < viewgrids.size(); lo += per_chunk) {
+    const std::size_t hi = std::min(viewgrids.size(), lo + per_chunk), n = hi - lo;
+    std::vector<std::size_t> items(n);
+    for (std::size_t k = 0; k < n; ++k) items[k] = lo + k;
+    const auto batch = preprocess<S>(viewgrids.select(items), mean);
+    const auto rows = static_cast<Eigen::Index>(n * V);
+    views.resize(rows, G::view_size);
+    proprio.setZero(rows, 3);
+    for (std::size_t k = 0; k < n; ++k)
+      for (int i = 0; i < V; ++i) {
+        const auto r = static_cast<Eigen::Index>(k * V + static_cast<std::size_t>(i));
+        const auto v = batch.view(k, i / G::azimuths, i % G::azimuths);
+        for (int p = 0; p < G::view_size; ++p) views(r, p) = v[p];
+        proprio(r, 2) = static_cast<S>(i / G::azimuths);
+      }
+    model.step(views, proprio, 0, model.zero_state(rows), cache, {true, false, false});
+    const nn::Tensor<S>& pred = cache.prediction;
+    // Row (k, i) predicts in view i's agent frame: absolute view (e, a) sits at agent azimuth
+    // a - a_i.
+    parallel_for(0, rows, [&](std::ptrdiff_t r0, std::ptrdiff_t r1, int) {
+      for (std::ptrdiff_t r = r0; r < r1; ++r) {
+        const std::size_t k = static_cast<std::size_t>(r) / V;
+        const int i = static_cast<int>(static_cast<std::size_t>(r) % V);
+        const int start_azimuth = i % G::azimuths;
+        const S* row = pred.row(static_cast<Eigen::Index>(r)).data();
+        for (int e = 0; e < G::elevations; ++e)
+          for (int a = 0; a < G::azimuths; ++a) {
+            const S* p = row + G::view_index(e, agent_azimuth<G>(a, start_azimuth)) * G::view_size;
+            const auto truth = batch.view(k, e, a);
+            double sum = 0;
+            for (int q = 0; q < G::view_size; ++q) {
+              const double d = static_cast<double>(p[q]) - static_cast<double>(truth[q]);
+              sum += d * d;
+            }
+            tables.error(lo + k, i, G::view_index(e, a)) = static_cast<float>(sum / G::view_size);
+          }
+      }
+    });
+    if (o.progress) {
+      const double s = progress.seconds();
+      const double rate = s > 0 ? static_cast<double>(hi) / s : 0.0;
+      const double eta = rate > 0 ? static_cast<double>(viewgrids.size() - hi) / rate : 0.0;
+      const int decile = static_cast<int>(10 * hi / viewgrids.size());
+      if (tty || decile != last_decile || hi == viewgrids.size()) {
+        std::fprintf(stderr, "%s%s: %zu/%zu viewgrids  %.1f/s  ETA %s%s", tty ? "\r" : "",
+                     o.label.c_str(), hi, viewgrids.size(), rate,
+                     training::Progress::format_time(eta).c_str(),
+                     tty ? (hi == viewgrids.size() ? "\033[K\n" : "\033[K") : "\n");
+        std::fflush(stderr);
+        last_decile = decile;
+      }
+    }
+  }
+  tables.validate("compute_one_view_tables");
+  return tables;
+}
+
+}  // namespace lookaround::sidekicks
