@@ -1,0 +1,198 @@
+#!/usr/bin/python3
+"""Times lookaround against PyTorch on the same work, side by side in one run.
+
+Each comparison is one function taking the parsed arguments; main runs all of them, or those
+named on the command line:
+    /usr/bin/python3 benchmarks/compare_pytorch.py                 # every comparison
+    /usr/bin/python3 benchmarks/compare_pytorch.py layers          # just the layer table
+    /usr/bin/python3 benchmarks/compare_pytorch.py layers --only sense.conv2 decode.deconv3
+
+"layers": forward + backward (input gradient included) of every layer of the published
+network at batch 32. Ours comes from the Google Benchmark program benchmarks/layers
+(bench_layers, built with -DLOOKAROUND_BUILD_BENCHMARKS=ON), median of its repetitions;
+PyTorch's is the median of several timed runs after a warm-up, with torch.set_num_threads(1)
+and (2), and the better of the two counts. The machine is shared and noisy, so each layer is
+timed in both right after the other.
+
+Needs Debian's python3-torch (run with /usr/bin/python3).
+"""
+import argparse
+import json
+import pathlib
+import statistics
+import subprocess
+import sys
+import time
+
+import torch
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+DEFAULT_LAYER_BINARY = ROOT / "build" / "benchmarks" / "layers" / "bench_layers"
+BATCH = 32
+
+
+# --- timing helpers ---------------------------------------------------------------------------
+
+def torch_median_seconds(step, threads, min_run_seconds=0.2, runs=5):
+    """Median seconds per call of step() with `threads` intra-op threads, after a warm-up.
+    Each timed run repeats step() for at least min_run_seconds."""
+    torch.set_num_threads(threads)
+    start = time.perf_counter()
+    step()
+    step()
+    once = (time.perf_counter() - start) / 2
+    repeat = max(1, int(min_run_seconds / max(once, 1e-9)))
+    if once > 1.0:  # very slow kernels: fewer runs keep the table finishing in minutes
+        runs = min(runs, 3)
+    samples = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        for _ in range(repeat):
+            step()
+        samples.append((time.perf_counter() - start) / repeat)
+    return statistics.median(samples)
+
+
+def torch_best(step, threads=(1, 2)):
+    """PyTorch's best median over the thread counts: (seconds, threads)."""
+    return min((torch_median_seconds(step, t), t) for t in threads)
+
+
+def ours_median_seconds(binary, name, repetitions=5, min_time=0.2):
+    """Median real time of one Google Benchmark of `binary`, in seconds."""
+    pattern = "^" + name.replace(".", "\\.") + "/"
+    out = subprocess.run(
+        [str(binary), "--benchmark_filter=" + pattern, "--benchmark_format=json",
+         "--benchmark_repetitions=%d" % repetitions, "--benchmark_min_time=%g" % min_time,
+         "--benchmark_report_aggregates_only=true"],
+        check=True, capture_output=True, text=True).stdout
+    for run in json.loads(out)["benchmarks"]:
+        if run.get("aggregate_name") == "median":
+            scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[run["time_unit"]]
+            return run["real_time"] * scale
+    raise RuntimeError("benchmark %s not found in %s" % (name, binary))
+
+
+def print_table(title, rows):
+    """rows: (name, ours_s, torch1_s, torch2_s)."""
+    print(title)
+    print("%-22s %12s %12s %12s %12s %9s" %
+          ("layer", "ours ms", "torch1 ms", "torch2 ms", "torch best", "ours/best"))
+    for name, ours, t1, t2 in rows:
+        best = min(t1, t2)
+        print("%-22s %12.3f %12.3f %12.3f %12.3f %9.2f" %
+              (name, ours * 1e3, t1 * 1e3, t2 * 1e3, best * 1e3, ours / best), flush=True)
+
+
+# --- comparison: layers -----------------------------------------------------------------------
+
+def layer_steps():
+    """name -> a function building a forward+backward step of the PyTorch layer, in the order
+    and under the names of benchmarks/layers/bench_layers.cpp."""
+    nn = torch.nn
+
+    def module_step(module, in_shape):
+        def build():
+            torch.manual_seed(0)
+            x = torch.randn(BATCH, *in_shape, requires_grad=True)
+            y = module(x)
+            dy = torch.randn_like(y)
+
+            def step():
+                module(x).backward(dy)
+            return step
+        return build
+
+    def lstm_step():
+        torch.manual_seed(0)
+        lstm = nn.LSTM(256, 256)
+        x = torch.randn(1, BATCH, 256, requires_grad=True)
+        h = torch.randn(1, BATCH, 256, requires_grad=True)
+        c = torch.randn(1, BATCH, 256, requires_grad=True)
+        dh = torch.randn(1, BATCH, 256)
+
+        def step():
+            out, _ = lstm(x, (h, c))
+            out.backward(dh)
+        return step
+
+    def deconv(cin, cout):
+        return nn.ConvTranspose2d(cin, cout, 5, 2, 2, 1)
+
+    return {
+        "sense.conv1": module_step(nn.Conv2d(3, 32, 5, 1, 2), (3, 32, 32)),
+        "sense.pool1": module_step(nn.MaxPool2d(3, 2), (32, 32, 32)),
+        "sense.relu1": module_step(nn.ReLU(), (32 * 15 * 15,)),
+        "sense.conv2": module_step(nn.Conv2d(32, 32, 5, 1, 2), (32, 15, 15)),
+        "sense.pool2": module_step(nn.AvgPool2d(3, 2), (32, 15, 15)),
+        "sense.conv3": module_step(nn.Conv2d(32, 64, 5, 1, 2), (32, 7, 7)),
+        "sense.pool3": module_step(nn.AvgPool2d(3, 2), (64, 7, 7)),
+        "sense.fc": module_step(nn.Linear(576, 256), (576,)),
+        "proprio.fc": module_step(nn.Linear(3, 16), (3,)),
+        "fuse.fc1": module_step(nn.Linear(272, 256), (272,)),
+        "fuse.fc2": module_step(nn.Linear(256, 256), (256,)),
+        "fuse.bn": module_step(nn.BatchNorm1d(256), (256,)),
+        "aggregate.lstm_step": lstm_step,
+        "act.fc1": module_step(nn.Linear(261, 128), (261,)),
+        "act.fc2": module_step(nn.Linear(128, 128), (128,)),
+        "act.bn": module_step(nn.BatchNorm1d(128), (128,)),
+        "act.fc3": module_step(nn.Linear(128, 25), (128,)),
+        "decode.bn": module_step(nn.BatchNorm1d(256), (256,)),
+        "decode.fc": module_step(nn.Linear(256, 1024), (256,)),
+        "decode.lrelu0": module_step(nn.LeakyReLU(0.2), (1024,)),
+        "decode.deconv1": module_step(deconv(64, 256), (64, 4, 4)),
+        "decode.deconv2": module_step(deconv(256, 128), (256, 8, 8)),
+        "decode.deconv3": module_step(deconv(128, 96), (128, 16, 16)),
+        "decode.lrelu3": module_step(nn.LeakyReLU(0.8), (96 * 32 * 32,)),
+    }
+
+
+def compare_layers(args):
+    binary = pathlib.Path(args.layer_binary)
+    if not binary.exists():
+        sys.exit("no %s: build it with -DLOOKAROUND_BUILD_BENCHMARKS=ON "
+                 "(cmake --build <dir> --target bench_layers) or pass --layer-binary" % binary)
+    steps = layer_steps()
+    names = args.only or list(steps)
+    unknown = [n for n in names if n not in steps]
+    if unknown:
+        sys.exit("unknown layers: %s" % ", ".join(unknown))
+    rows = []
+    print("layers: forward + backward at batch 32 (%s; PyTorch %s)" %
+          (binary, torch.__version__), flush=True)
+    for name in names:
+        ours = ours_median_seconds(binary, name, args.repetitions)
+        step = steps[name]()
+        t1 = torch_median_seconds(step, 1)
+        t2 = torch_median_seconds(step, 2)
+        rows.append((name, ours, t1, t2))
+    print_table("", rows)
+    return rows
+
+
+COMPARISONS = {
+    "layers": compare_layers,
+}
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("comparisons", nargs="*", metavar="COMPARISON",
+                        help="any of: %s (default: all)" % ", ".join(COMPARISONS))
+    parser.add_argument("--layer-binary", default=str(DEFAULT_LAYER_BINARY),
+                        help="the bench_layers program (default: %(default)s)")
+    parser.add_argument("--only", nargs="+", metavar="LAYER",
+                        help="layers comparison: just these layers")
+    parser.add_argument("--repetitions", type=int, default=5,
+                        help="Google Benchmark repetitions per layer (default: %(default)s)")
+    args = parser.parse_args(argv[1:])
+    unknown = [c for c in args.comparisons if c not in COMPARISONS]
+    if unknown:
+        parser.error("unknown comparisons: %s" % ", ".join(unknown))
+    for name in args.comparisons or list(COMPARISONS):
+        COMPARISONS[name](args)
+
+
+if __name__ == "__main__":
+    main(sys.argv)

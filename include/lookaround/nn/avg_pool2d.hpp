@@ -1,0 +1,102 @@
+// AvgPool2d: PyTorch's nn.AvgPool2d without padding (floor output size): the mean of each
+// kernel x kernel window, per channel over a batch of C*H*W images.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "lookaround/core/parallel.hpp"
+#include "lookaround/nn/im2col.hpp"
+#include "lookaround/nn/tensor.hpp"
+
+namespace lookaround::nn {
+
+template <class S>
+class AvgPool2d {
+ public:
+  using Scalar = S;
+  /// Backward needs nothing but the batch size.
+  struct Cache {
+    Eigen::Index batch = 0;
+  };
+
+  AvgPool2d() = default;
+  AvgPool2d(int channels, int kernel, int stride, int in_height, int in_width,
+            const std::string& name = "avg_pool")
+      : name_(name),
+        channels_(positive(channels, name)),
+        kernel_(kernel),
+        stride_(stride),
+        in_h_(in_height),
+        in_w_(in_width),
+        out_h_(conv_output_size(in_height, kernel, stride, 0, name)),
+        out_w_(conv_output_size(in_width, kernel, stride, 0, name)) {}
+
+  int out_height() const { return out_h_; }
+  int out_width() const { return out_w_; }
+  Eigen::Index in_features() const { return Eigen::Index{channels_} * in_h_ * in_w_; }
+  Eigen::Index out_features() const { return Eigen::Index{channels_} * out_h_ * out_w_; }
+
+  void forward(const Tensor<S>& x, Tensor<S>& y) const {
+    if (x.cols() != in_features())
+      throw std::invalid_argument(name_ + ": input has " + std::to_string(x.cols()) +
+                                  " features, expected " + std::to_string(in_features()) + " (" +
+                                  std::to_string(channels_) + "x" + std::to_string(in_h_) + "x" +
+                                  std::to_string(in_w_) + ")");
+    y.resize(x.rows(), out_features());
+    const S divisor = S(kernel_ * kernel_);  // PyTorch divides, so do we
+    parallel_for(0, x.rows() * channels_, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      for (std::ptrdiff_t bc = lo; bc < hi; ++bc) {
+        const S* in = x.data() + bc * in_h_ * in_w_;
+        S* out = y.data() + bc * out_h_ * out_w_;
+        for (int oy = 0; oy < out_h_; ++oy)
+          for (int ox = 0; ox < out_w_; ++ox) {
+            S sum = 0;
+            for (int i = oy * stride_; i < oy * stride_ + kernel_; ++i)
+              for (int j = ox * stride_; j < ox * stride_ + kernel_; ++j) sum += in[i * in_w_ + j];
+            out[oy * out_w_ + ox] = sum / divisor;
+          }
+      }
+    });
+  }
+  void forward(const Tensor<S>& x, Tensor<S>& y, Cache& cache) const {
+    forward(x, y);
+    cache.batch = x.rows();
+  }
+  /// Spreads each output gradient evenly over its window.
+  void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) const {
+    if (dy.rows() != cache.batch || dy.cols() != out_features())
+      throw std::invalid_argument(name_ + ": output gradient is " + std::to_string(dy.rows()) +
+                                  "x" + std::to_string(dy.cols()) + ", expected " +
+                                  std::to_string(cache.batch) + "x" +
+                                  std::to_string(out_features()));
+    if (!dx) return;
+    dx->setZero(cache.batch, in_features());
+    const S divisor = S(kernel_ * kernel_);  // PyTorch divides, so do we
+    parallel_for(0, cache.batch * channels_, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      for (std::ptrdiff_t bc = lo; bc < hi; ++bc) {
+        const S* g = dy.data() + bc * out_h_ * out_w_;
+        S* d = dx->data() + bc * in_h_ * in_w_;
+        for (int oy = 0; oy < out_h_; ++oy)
+          for (int ox = 0; ox < out_w_; ++ox) {
+            const S v = g[oy * out_w_ + ox] / divisor;
+            for (int i = oy * stride_; i < oy * stride_ + kernel_; ++i)
+              for (int j = ox * stride_; j < ox * stride_ + kernel_; ++j) d[i * in_w_ + j] += v;
+          }
+      }
+    });
+  }
+
+  ParameterList<S> parameters() { return {}; }
+
+ private:
+  static int positive(int channels, const std::string& name) {
+    if (channels < 1) throw std::invalid_argument(name + ": channel count must be positive");
+    return channels;
+  }
+
+  std::string name_;
+  int channels_ = 0, kernel_ = 1, stride_ = 1, in_h_ = 0, in_w_ = 0, out_h_ = 0, out_w_ = 0;
+};
+
+}  // namespace lookaround::nn
