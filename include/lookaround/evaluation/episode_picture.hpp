@@ -1,0 +1,158 @@
+// Episode pictures like the paper's Fig. 4: the ground-truth viewgrid, then the prediction after
+// each glimpse (rolled back from the agent's frame to absolute azimuths so the rows line up with
+// the truth), the current glimpse outlined in red and earlier ones in yellow.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "lookaround/evaluation/error_plot.hpp"
+#include "lookaround/evaluation/evaluator.hpp"
+#include "lookaround/io/png.hpp"
+
+namespace lookaround::evaluation {
+
+/// One recorded episode, every viewgrid in absolute azimuths.
+template <ViewgridGeometry G>
+struct EpisodeRecord {
+  ViewgridBatch<G, std::uint8_t> truth;                     ///< one viewgrid
+  std::vector<ViewgridBatch<G, std::uint8_t>> predictions;  ///< after glimpse 1, ..., T
+  std::vector<GridPosition> positions;                      ///< absolute view of each glimpse
+  std::vector<double> errors;                               ///< MSE after each glimpse
+};
+
+/// Runs one episode per (item, start) pair and records it (same protocol as the evaluator:
+/// evaluation mode, seen views pasted in when options.memorize).
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
+std::vector<EpisodeRecord<G>> record_episodes(model::LookAroundModel<G, A, S>& model,
+                                              const ViewgridBatch<G, std::uint8_t>& viewgrids,
+                                              std::span<const std::size_t> items,
+                                              std::span<const GridPosition> starts,
+                                              const std::array<double, G::channels>& mean,
+                                              Policy&& policy,
+                                              const EvaluationOptions& options = {}) {
+  using Env = LookAroundEnv<G, A, S>;
+  static_assert(policies::ExplorationPolicy<std::remove_cvref_t<Policy>, Env, S>,
+                "record_episodes: the policy must satisfy ExplorationPolicy");
+  if (items.size() != starts.size())
+    throw std::invalid_argument("record_episodes: " + std::to_string(items.size()) + " items but " +
+                                std::to_string(starts.size()) + " start views");
+  if (options.episode_length < 1)
+    throw std::invalid_argument("record_episodes: episode_length must be >= 1");
+  for (std::size_t i : items)
+    if (i >= viewgrids.size())
+      throw std::out_of_range("record_episodes: item " + std::to_string(i) + " of " +
+                              std::to_string(viewgrids.size()));
+  std::vector<EpisodeRecord<G>> out;
+  if (items.empty()) return out;
+  const std::vector<std::size_t> picked(items.begin(), items.end());
+  const auto truth = viewgrids.select(picked);
+  const auto batch = preprocess<S>(truth, mean);
+  Env env(batch);
+  env.reset(starts);  // checks the start views
+  model.set_training(false);
+  Rng rng(options.seed);
+  training::NoRewardShaping no_reward;
+  training::NoImitation no_imitation;
+  training::Episode<G, A, S> episode;
+  const int T = options.episode_length;
+  episode.run(model, env, T, policy, no_reward, no_imitation, picked, 0, rng, false,
+              options.memorize);
+  std::vector<S> agent(G::grid_size);
+  for (std::size_t b = 0; b < picked.size(); ++b) {
+    EpisodeRecord<G> r;
+    r.truth = truth.select({b});
+    GridPosition p = starts[b];
+    const int shift = (G::azimuths - p.azimuth) % G::azimuths;  // agent frame -> absolute
+    for (int t = 0; t < T; ++t) {
+      if (t > 0) p = A::template move<G>(p, episode.actions[static_cast<std::size_t>(t - 1)][b]);
+      r.positions.push_back(p);
+      const auto& pred = episode.steps[static_cast<std::size_t>(t)].prediction;
+      const S* row = pred.data() + b * static_cast<std::size_t>(G::grid_size);
+      ViewgridBatch<G, S> absolute(1);
+      roll_azimuth<G>(row, shift, absolute.data());
+      r.predictions.push_back(deprocess(absolute, mean));
+      r.errors.push_back(static_cast<double>(
+          episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(b), 0)));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+struct EpisodePictureOptions {
+  int scale = 2;       ///< pixels per view pixel
+  int separator = 2;   ///< pixels between views
+  int row_gap = 10;    ///< pixels between viewgrids
+  int font_scale = 2;  ///< label size
+  bool labels = true;  ///< "truth", "t=1 err 12.34" (MSE x 1000) left of each row
+};
+
+/// The picture of one episode (RGB; gray views are replicated into the three channels).
+template <ViewgridGeometry G>
+Image episode_picture(const EpisodeRecord<G>& r, const EpisodePictureOptions& o = {}) {
+  if (r.truth.size() != 1 || r.predictions.size() != r.positions.size() ||
+      r.errors.size() != r.positions.size())
+    throw std::invalid_argument("episode_picture: an inconsistent episode record");
+  const int s = std::max(1, o.scale), sep = std::max(1, o.separator),
+            fs = std::max(1, o.font_scale);
+  ViewgridPictureOptions vo;
+  vo.scale = s;
+  vo.separator = sep;
+  vo.separator_colour = {40};
+  auto rgb = [](const Image& img) {
+    if (img.channels == 3) return img;
+    Image out(img.width, img.height, 3);
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x)
+        for (int c = 0; c < 3; ++c) out.at(x, y, c) = img.at(x, y, std::min(c, img.channels - 1));
+    return out;
+  };
+  std::vector<Image> rows{rgb(viewgrid_image(r.truth, 0, vo))};
+  std::vector<std::string> names{"truth"};
+  const int vw = G::width * s, vh = G::height * s;
+  auto outline = [&](Image& img, GridPosition p, const std::vector<std::uint8_t>& colour, int w) {
+    const int x = p.azimuth * (vw + sep), y = (G::elevations - 1 - p.elevation) * (vh + sep);
+    draw_rectangle(img, x, y, x + vw + 2 * sep, y + vh + 2 * sep, colour, w);
+  };
+  for (std::size_t t = 0; t < r.predictions.size(); ++t) {
+    Image img = rgb(viewgrid_image(r.predictions[t], 0, vo));
+    for (std::size_t k = 0; k < t; ++k) outline(img, r.positions[k], {255, 220, 0}, sep);
+    outline(img, r.positions[t], {255, 0, 0}, sep + 1);
+    rows.push_back(std::move(img));
+    char label[64];
+    std::snprintf(label, sizeof label, "t=%zu\nerr\n%.2f", t + 1, r.errors[t] * 1000.0);
+    names.push_back(label);
+  }
+  int label_w = 0;
+  if (o.labels) {
+    for (const std::string& name : names)
+      for (std::size_t a = 0, b; a <= name.size(); a = b + 1) {
+        b = std::min(name.find('\n', a), name.size());
+        label_w = std::max(label_w, detail::text_width(name.substr(a, b - a), fs) + 16);
+      }
+  }
+  const int gap = std::max(0, o.row_gap);
+  Image pic(label_w + rows[0].width, static_cast<int>(rows.size()) * (rows[0].height + gap) - gap,
+            3, 255);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const int y = static_cast<int>(k) * (rows[0].height + gap);
+    blit(pic, rows[k], label_w, y);
+    if (o.labels) draw_text(pic, 6, y + 4, names[k], {0, 0, 0}, fs);
+  }
+  return pic;
+}
+
+template <ViewgridGeometry G>
+void write_episode_png(const std::filesystem::path& path, const EpisodeRecord<G>& record,
+                       const EpisodePictureOptions& options = {}) {
+  write_png(path, episode_picture(record, options));
+}
+
+}  // namespace lookaround::evaluation
