@@ -110,7 +110,8 @@ class BatchNorm1d {
       }
       num_batches_tracked_.value(0, 0) += S(1);
     } else {
-      cache.inv_std = (running_var_.value.array() + static_cast<S>(eps)).rsqrt().matrix();
+      cache.inv_std = running_var_.value.unaryExpr(
+          [](S v) { return static_cast<S>(1.0 / std::sqrt(static_cast<double>(v) + eps)); });
       cache.xhat = ((x.rowwise() - running_mean_.value.row(0)).array().rowwise() *
                     cache.inv_std.row(0).array())
                        .matrix();

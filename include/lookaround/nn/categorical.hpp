@@ -39,10 +39,13 @@ class Categorical {
         throw std::invalid_argument("Categorical: every logit of row " + std::to_string(b) +
                                     " is -inf");
       // log p = z - max - log sum exp(z - max): no overflow, exact for the largest logit.
-      const S lse = std::log((logits.row(b).array() - top).exp().sum());
+      // Scalar std::exp: GCC 12 rejects Eigen's AVX-512 exp with a false -Wuninitialized.
+      S sum = 0;
+      for (Eigen::Index a = 0; a < A; ++a) sum += std::exp(logits(b, a) - top);
+      const S lse = std::log(sum);
       log_probs_.row(b) = (logits.row(b).array() - top - lse).matrix();
     }
-    probs_ = log_probs_.array().exp().matrix();
+    probs_ = log_probs_.unaryExpr([](S v) { return std::exp(v); });
   }
 
   Eigen::Index batch() const { return logits_.rows(); }

@@ -82,14 +82,17 @@ class LSTM {
     g.noalias() = cache.x * weight_ih_.value.transpose();
     g.noalias() += cache.h_prev * weight_hh_.value.transpose();
     g.rowwise() += bias_ih_.value.row(0) + bias_hh_.value.row(0);
-    auto sigmoid = [](auto a) { return S(1) / (S(1) + (-a).exp()); };
-    g.leftCols(2 * H) = sigmoid(g.leftCols(2 * H).array()).matrix();
-    g.middleCols(2 * H, H) = g.middleCols(2 * H, H).array().tanh().matrix();
-    g.rightCols(H) = sigmoid(g.rightCols(H).array()).matrix();
+    // Scalar std::exp/std::tanh: GCC 12 rejects Eigen's AVX-512 exp/tanh packets with a false
+    // -Wuninitialized at -O3, and the scalar functions give the same bits on every ISA.
+    const auto sigmoid = [](S a) { return S(1) / (S(1) + std::exp(-a)); };
+    const auto tanh = [](S a) { return std::tanh(a); };
+    g.leftCols(2 * H) = g.leftCols(2 * H).unaryExpr(sigmoid);
+    g.middleCols(2 * H, H) = g.middleCols(2 * H, H).unaryExpr(tanh);
+    g.rightCols(H) = g.rightCols(H).unaryExpr(sigmoid);
     next.c = (g.middleCols(H, H).array() * cache.c_prev.array() +
               g.leftCols(H).array() * g.middleCols(2 * H, H).array())
                  .matrix();
-    cache.tanh_c = next.c.array().tanh().matrix();
+    cache.tanh_c = next.c.unaryExpr(tanh);
     next.h = (g.rightCols(H).array() * cache.tanh_c.array()).matrix();
   }
 
