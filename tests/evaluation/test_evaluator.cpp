@@ -105,14 +105,23 @@ TEST_CASE("one-view is the first glimpse of any policy; adversarial >= average",
   one.episode_length = 1;
   const auto one_view = evaluation::evaluate(m, data, mean, policies::RandomPolicy{}, one);
   REQUIRE(one_view.per_t.size() == 1);
+  CHECK(evaluation::evaluate_one_view(m, data, mean).average == one_view.average);
   CHECK(one_view.average == Approx(one_view.per_t[0]));
   evaluation::EvaluationOptions o;
   o.episode_length = 3;
   o.batch_size = 5;
+  std::vector<std::size_t> progress;
+  o.progress = [&](std::size_t done, std::size_t total) {
+    CHECK(total == 4 * G::views);
+    progress.push_back(done);
+  };
   const auto sweep = evaluation::evaluate(m, data, mean, policies::HorizonSweepPolicy{}, o);
   policies::LearnedPolicy greedy;
   greedy.greedy = true;
   const auto learned = evaluation::evaluate(m, data, mean, greedy, o);
+  // 24 episodes in batches of 5, reported after each batch.
+  CHECK(progress == std::vector<std::size_t>{5, 10, 15, 20, 24, 5, 10, 15, 20, 24});
+  o.progress = nullptr;
   for (const auto* r : {&sweep, &learned}) {
     REQUIRE(r->per_t.size() == 3);
     CHECK(r->per_t[0] == Approx(one_view.per_t[0]).epsilon(1e-6));

@@ -25,6 +25,10 @@ ViewgridBatch<Sun, float> spots(const std::vector<std::pair<GridPosition, float>
 }  // namespace
 
 static_assert(policies::ExplorationPolicy<PeekSaliencyPolicy, Env<Sun>, float>);
+// Copy-list-initialisable from {}, as the Trainer's `Explore explore = {}` needs.
+[[maybe_unused]] static PeekSaliencyPolicy from_braces() {
+  return {};
+}
 
 TEST_CASE("peek-saliency moves to the most salient view within reach", "[policies][saliency]") {
   // (1, 4) is the most salient view but out of reach from (1, 0) (azimuth steps are at most 2);

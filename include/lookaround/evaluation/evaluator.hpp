@@ -6,12 +6,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "lookaround/evaluation/episode_errors.hpp"
+#include "lookaround/policies/random_policy.hpp"
 #include "lookaround/training/episode.hpp"
 #include "lookaround/viewgrid/transforms.hpp"
 
@@ -28,6 +30,8 @@ struct EvaluationOptions {
   bool memorize = true;
   /// Seeds the draws of sampling policies (the learned one unless greedy, random motion).
   std::uint64_t seed = 1;
+  /// Called after every batch with (episodes done, episodes in all), e.g. for a progress bar.
+  std::function<void(std::size_t, std::size_t)> progress;
 };
 
 /// Every episode's error after each glimpse: viewgrid v of `viewgrids` from start s = e * M + a,
@@ -84,6 +88,7 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
                                    " on viewgrid " + std::to_string(k / G::views));
         errors.at(k / G::views, static_cast<int>(k % G::views), t) = e;
       }
+    if (options.progress) options.progress(hi, episodes);
   }
   return errors;
 }
@@ -95,6 +100,16 @@ MethodResult evaluate(model::LookAroundModel<G, A, S>& model,
                       const std::array<double, G::channels>& mean, Policy&& policy,
                       const EvaluationOptions& options = {}) {
   return summarize(evaluate_errors(model, viewgrids, mean, std::forward<Policy>(policy), options));
+}
+
+/// The `one-view` result: the same protocol with T = 1 (no motion, so no policy).
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+MethodResult evaluate_one_view(model::LookAroundModel<G, A, S>& model,
+                               const ViewgridBatch<G, std::uint8_t>& viewgrids,
+                               const std::array<double, G::channels>& mean,
+                               EvaluationOptions options = {}) {
+  options.episode_length = 1;
+  return evaluate(model, viewgrids, mean, policies::RandomPolicy{}, options);
 }
 
 }  // namespace lookaround::evaluation

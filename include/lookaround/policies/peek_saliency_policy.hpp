@@ -29,9 +29,11 @@ class PeekSaliencyPolicy {
   /// Cached viewgrids before the cache is emptied (bounds memory on long evaluations).
   static constexpr std::size_t max_cached = 1 << 14;
 
+  /// For views that are x / 255 (no mean subtracted).
+  PeekSaliencyPolicy() = default;
   /// `mean`: the per-channel mean (0-255) the environment's views were centred with
-  /// (preprocess() gives (x - mean) / 255); empty means the views are already x / 255.
-  explicit PeekSaliencyPolicy(std::vector<double> mean = {}, saliency::SaliencyOptions options = {})
+  /// (preprocess() gives (x - mean) / 255), e.g. Dataset::mean(); empty means none.
+  explicit PeekSaliencyPolicy(std::vector<double> mean, saliency::SaliencyOptions options = {})
       : mean_(std::move(mean)), saliency_(options) {}
 
   template <class Env, class S>
