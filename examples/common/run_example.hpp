@@ -1,0 +1,133 @@
+// The body both example programs share: flags, data (procedural or a file), the experiment, and
+// a closing summary of wall times. Each example supplies its geometry and how to make its data.
+#pragma once
+
+#include <cstdio>
+#include <exception>
+#include <functional>
+#include <lookaround/core/parallel.hpp>
+#include <lookaround/data/native_format.hpp>
+#ifdef LOOKAROUND_HAVE_HDF5
+#include <lookaround/adapters/hdf5.hpp>
+#endif
+
+#include "cli.hpp"
+#include "experiment.hpp"
+
+namespace lookaround::examples {
+
+/// What the experiment trains on and tests on.
+template <ViewgridGeometry G>
+struct ExampleData {
+  Dataset<G> train;                     ///< train and val splits are used
+  ViewgridBatch<G, std::uint8_t> test;  ///< the test viewgrids
+  std::string test_description;
+};
+
+template <ViewgridGeometry G>
+Dataset<G> load_dataset(const fs::path& path) {
+  const std::string ext = path.extension().string();
+  if (ext == ".h5" || ext == ".hdf5") {
+#ifdef LOOKAROUND_HAVE_HDF5
+    return load_hdf5<G>(path);
+#else
+    throw std::runtime_error(path.string() +
+                             ": HDF5 files need a build with -DLOOKAROUND_WITH_HDF5=ON");
+#endif
+  }
+  return load_native<G>(path);
+}
+
+/// Sizes of a default and a --quick run.
+struct ExampleSizes {
+  std::size_t train, val, test;
+  int one_view_epochs, rnd_epochs, lookaround_epochs, batch;
+};
+
+template <ViewgridGeometry G>
+int run_example(int argc, char** argv, const std::string& name, const std::string& summary,
+                ExampleSizes full, ExampleSizes quick, ExperimentSettings defaults,
+                const std::function<ExampleData<G>(std::size_t, std::size_t, std::size_t,
+                                                   std::uint64_t)>& make_data) {
+  Cli cli("lookaround_" + name, summary);
+  cli.flag("out", "runs/" + name, "run folder (tables, plots, pictures, checkpoints, CSVs)");
+  cli.flag("data", "", "dataset file (.lkd native, .h5 HDF5) instead of procedural data");
+  cli.flag("quick", "0", "a small run of a few minutes (what CI's smoke test runs)", true);
+  cli.flag("seed", "1", "random seed of data, initialisation and training");
+  cli.flag("train", "", "training viewgrids (procedural data)");
+  cli.flag("test", "", "test viewgrids");
+  cli.flag("one-view-epochs", "", "epochs of one-view pretraining");
+  cli.flag("rnd-epochs", "", "epochs of rnd-actions training");
+  cli.flag("lookaround-epochs", "", "epochs of lookaround training");
+  cli.flag("warmup-epochs", std::to_string(defaults.warmup_epochs),
+           "lookaround epochs of random motion before the policy acts");
+  cli.flag("policy-lr", std::to_string(defaults.policy_lr), "learning rate of ACT and the critic");
+  cli.flag("reward-scale", std::to_string(defaults.reward_scale), "scale of the -error reward");
+  cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);
+  cli.flag("threads", "2", "worker threads");
+  cli.flag("quiet", "0", "no progress output", true);
+  try {
+    if (!cli.parse(argc, argv)) return 0;
+    const bool q = cli.on("quick");
+    const ExampleSizes z = q ? quick : full;
+    set_thread_count(static_cast<int>(cli.integer("threads")));
+    ExperimentSettings s = defaults;
+    s.name = name;
+    s.out = cli.str("out");
+    s.seed = static_cast<std::uint64_t>(cli.integer("seed"));
+    s.batch_size = z.batch;
+    s.one_view_epochs = cli.given("one-view-epochs")
+                            ? static_cast<int>(cli.integer("one-view-epochs"))
+                            : z.one_view_epochs;
+    s.rnd_epochs =
+        cli.given("rnd-epochs") ? static_cast<int>(cli.integer("rnd-epochs")) : z.rnd_epochs;
+    s.lookaround_epochs = cli.given("lookaround-epochs")
+                              ? static_cast<int>(cli.integer("lookaround-epochs"))
+                              : z.lookaround_epochs;
+    s.warmup_epochs = static_cast<int>(cli.integer("warmup-epochs"));
+    s.policy_lr = cli.real("policy-lr");
+    s.reward_scale = cli.real("reward-scale");
+    s.greedy = !cli.on("sampled");
+    s.progress = !cli.on("quiet");
+    if (q) s.episode_pictures = 2;
+
+    const std::size_t train =
+        cli.given("train") ? static_cast<std::size_t>(cli.integer("train")) : z.train;
+    const std::size_t test =
+        cli.given("test") ? static_cast<std::size_t>(cli.integer("test")) : z.test;
+    ExampleData<G> data;
+    const double data_seconds = timed([&] {
+      if (cli.str("data").empty()) {
+        data = make_data(train, z.val, test, s.seed);
+      } else {
+        data.train = load_dataset<G>(cli.str("data"));
+        data.test = data.train.test.viewgrids;
+        data.test_description = "the file's test split";
+        if (cli.given("test") && test < data.test.size()) s.max_test_items = test;
+      }
+    });
+    if (data.train.train.size() < static_cast<std::size_t>(s.batch_size))
+      throw std::runtime_error("the training split has " + std::to_string(data.train.train.size()) +
+                               " viewgrids, fewer than a batch of " + std::to_string(s.batch_size));
+    if (data.test.empty()) throw std::runtime_error("there are no test viewgrids");
+    std::fprintf(stderr, "%s: %zu train / %zu val viewgrids, testing on %zu (%s); data in %.1f s\n",
+                 name.c_str(), data.train.train.size(), data.train.val.size(), data.test.size(),
+                 data.test_description.c_str(), data_seconds);
+
+    Experiment<G> ex(s);
+    ex.train_one_view(data.train);
+    ex.train_rnd_actions(data.train);
+    ex.train_lookaround(data.train);
+    double eval_seconds = 0;
+    eval_seconds = timed([&] { ex.evaluate_all(data.test, data.train.mean()); });
+    std::printf("\nwall time: data %.0f s", data_seconds);
+    for (const auto& [stage, sec] : ex.seconds()) std::printf(", %s %.0f s", stage.c_str(), sec);
+    std::printf(", evaluation %.0f s\nrun folder: %s\n", eval_seconds, s.out.string().c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lookaround_%s: error: %s\n", name.c_str(), e.what());
+    return 1;
+  }
+}
+
+}  // namespace lookaround::examples

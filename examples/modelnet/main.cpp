@@ -1,0 +1,36 @@
+// lookaround_modelnet: the paper's main experiment on objects (modelnet geometry, 6 x 10
+// grayscale views of 32 x 32): train on one group of categories, test on held-out categories.
+#include <lookaround/objects/object_dataset.hpp>
+
+#include "../common/run_example.hpp"
+
+using namespace lookaround;
+
+int main(int argc, char** argv) {
+  const examples::ExampleSizes full{1024, 64, 96, 10, 5, 5, 32};
+  const examples::ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
+  examples::ExperimentSettings defaults;
+  return examples::run_example<modelnet>(
+      argc, argv, "modelnet",
+      "Trains one-view, rnd-actions and lookaround on procedural objects of the training\n"
+      "categories and evaluates every baseline on objects of held-out categories from every\n"
+      "start view (the paper's ModelNet protocol). Without --data it uses procedural objects.",
+      full, quick, defaults,
+      [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed) {
+        ObjectDatasetOptions seen;
+        seen.train = train;
+        seen.val = val;
+        seen.test = 0;
+        seen.seed = seed;
+        ObjectDatasetOptions unseen;
+        unseen.train = 0;
+        unseen.val = 0;
+        unseen.test = test;
+        unseen.seed = seed + 1000;
+        examples::ExampleData<modelnet> d;
+        d.train = make_object_dataset<modelnet>(ObjectGroup::training, seen);
+        d.test = make_object_dataset<modelnet>(ObjectGroup::heldout, unseen).test.viewgrids;
+        d.test_description = "objects of held-out categories";
+        return d;
+      });
+}
