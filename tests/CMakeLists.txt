@@ -16,6 +16,7 @@ function(lookaround_add_test name)
   target_compile_definitions(${name} PRIVATE
     LOOKAROUND_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
   lookaround_warnings(${name})
+  set_property(GLOBAL APPEND PROPERTY LOOKAROUND_TEST_TARGETS ${name})
   catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 300)
 endfunction()
 
@@ -28,3 +29,9 @@ foreach(child IN LISTS children)
     add_subdirectory(${child})
   endif()
 endforeach()
+
+# `cmake --build <dir> --target lookaround_tests` builds the test programs (and the programs they
+# run) without the examples: what the sanitizer run needs.
+get_property(test_targets GLOBAL PROPERTY LOOKAROUND_TEST_TARGETS)
+add_custom_target(lookaround_tests)
+add_dependencies(lookaround_tests ${test_targets})

@@ -1,0 +1,11 @@
+# Smoke runs of the two examples (--quick): the whole pipeline end to end on procedural data.
+# Labelled "smoke" so the sanitizer run can leave these minutes-long programs out (-LE smoke).
+foreach(example sun360 modelnet)
+  if(TARGET lookaround_${example})
+    set(out ${CMAKE_CURRENT_BINARY_DIR}/${example}_quick)
+    add_test(NAME examples.${example}_quick
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_${example}> -DOUT=${out}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_quick.cmake)
+    set_tests_properties(examples.${example}_quick PROPERTIES LABELS smoke TIMEOUT 600)
+  endif()
+endforeach()
