@@ -31,8 +31,10 @@ struct LossOptions {
 struct LossStats {
   double reconstruction = 0;  ///< sum over glimpses of the batch-mean error
   double final_error = 0;     ///< batch-mean error after the last glimpse
-  double policy = 0, critic = 0, entropy = 0, imitation = 0;
-  double total() const { return reconstruction + policy + critic + imitation - entropy; }
+  double policy = 0, critic = 0, imitation = 0;
+  double entropy = 0;        ///< mean policy entropy over the learned steps (nats)
+  double entropy_bonus = 0;  ///< entropy_coeff times that, subtracted in the loss
+  double total() const { return reconstruction + policy + critic + imitation - entropy_bonus; }
 };
 
 /// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
@@ -73,6 +75,7 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G,
   }
 
   Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went;
+  int learned_steps = 0;
   const S inv_b = S(1) / static_cast<S>(B);
   for (int t = T - 1; t >= 0; --t) {
     const auto& c = ep.steps[t];
@@ -88,7 +91,10 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G,
         stats.policy -=
             o.reward_scale *
             static_cast<double>((dist.log_prob(actions).array() * adv[t].array()).mean());
-        stats.entropy += o.entropy_coeff * static_cast<double>(dist.entropy().mean());
+        const double h = static_cast<double>(dist.entropy().mean());
+        stats.entropy += h;
+        ++learned_steps;
+        stats.entropy_bonus += o.entropy_coeff * h;
       } else {
         wlogp.resize(0, 0);
         went.resize(0, 0);
@@ -111,6 +117,7 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G,
     }
     model.backward_step(c, &d_pred, dl, dv, dh, dc);
   }
+  if (learned_steps > 0) stats.entropy /= learned_steps;
   return stats;
 }
 
