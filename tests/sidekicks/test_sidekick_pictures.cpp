@@ -81,6 +81,9 @@ TEST_CASE("Fig. S1 from a quickly trained one-view model", "[.][pictures]") {
               reward_figure<G>(data.val.viewgrids, k, scores, kept, 4));
     const auto c = t.coverage(k);
     write_png(dir / ("coverage_" + std::to_string(k) + ".png"), coverage_figure<G>(c, 8, 5));
+    // The published code's normalisation, per target view, for comparison.
+    write_png(dir / ("coverage_per_target_" + std::to_string(k) + ".png"),
+              coverage_figure<G>(t.coverage(k, CoverageNormalization::per_target), 8, 5));
     const GridPosition start{1, 0};
     std::vector<int> path{G::view_index(start.elevation, start.azimuth)};
     GridPosition p = start;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <memory>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -35,13 +36,13 @@ class DemonstrationSidekick {
 
   /// coverage: count * V * V values in [0, 1], laid out [item][i][j].
   DemonstrationSidekick(std::vector<float> coverage, DemonstrationOptions options = {})
-      : o_(options), coverage_(std::move(coverage)) {
+      : o_(options) {
     constexpr std::size_t per = static_cast<std::size_t>(views) * views;
-    if (coverage_.empty() || coverage_.size() % per != 0)
-      throw std::invalid_argument("DemonstrationSidekick: " + std::to_string(coverage_.size()) +
+    if (coverage.empty() || coverage.size() % per != 0)
+      throw std::invalid_argument("DemonstrationSidekick: " + std::to_string(coverage.size()) +
                                   " coverage values are not whole " + std::to_string(views) +
                                   " x " + std::to_string(views) + " tables");
-    for (float v : coverage_)
+    for (float v : coverage)
       if (!(v >= 0 && v <= 1))
         throw std::invalid_argument("DemonstrationSidekick: a coverage value is " +
                                     std::to_string(v) + " (coverage lies in [0, 1])");
@@ -49,6 +50,7 @@ class DemonstrationSidekick {
       throw std::invalid_argument(
           "DemonstrationSidekick: episode_length and drop_every must be >= 1, "
           "initial_supervised_steps >= -1");
+    coverage_ = std::make_shared<const std::vector<float>>(std::move(coverage));
   }
 
   static DemonstrationSidekick from_tables(const OneViewTables<G>& tables,
@@ -62,14 +64,14 @@ class DemonstrationSidekick {
     return DemonstrationSidekick(std::move(all), options);
   }
 
-  std::size_t size() const { return coverage_.size() / (static_cast<std::size_t>(views) * views); }
+  std::size_t size() const { return coverage_->size() / (static_cast<std::size_t>(views) * views); }
   const DemonstrationOptions& options() const { return o_; }
   std::span<const float> coverage(std::size_t item) const {
     if (item >= size())
       throw std::out_of_range("DemonstrationSidekick: item " + std::to_string(item) +
                               " but tables for " + std::to_string(size()) + " viewgrids");
     const std::size_t per = static_cast<std::size_t>(views) * views;
-    return std::span<const float>(coverage_).subspan(item * per, per);
+    return std::span<const float>(*coverage_).subspan(item * per, per);
   }
 
   /// t_sup at `epoch` (0-based): starts at T - 1 (or the option) and drops by one every
@@ -107,7 +109,7 @@ class DemonstrationSidekick {
 
  private:
   DemonstrationOptions o_;
-  std::vector<float> coverage_;
+  std::shared_ptr<const std::vector<float>> coverage_;  ///< shared: copies are cheap
 };
 
 }  // namespace lookaround::sidekicks
