@@ -53,11 +53,6 @@ def torch_median_seconds(step, threads, min_run_seconds=0.2, runs=5):
     return statistics.median(samples)
 
 
-def torch_best(step, threads=(1, 2)):
-    """PyTorch's best median over the thread counts: (seconds, threads)."""
-    return min((torch_median_seconds(step, t), t) for t in threads)
-
-
 def ours_median_seconds(binary, name, repetitions=5, min_time=0.2):
     """Median real time of one Google Benchmark of `binary`, in seconds."""
     pattern = "^" + name.replace(".", "\\.") + "/"
@@ -73,15 +68,15 @@ def ours_median_seconds(binary, name, repetitions=5, min_time=0.2):
     raise RuntimeError("benchmark %s not found in %s" % (name, binary))
 
 
-def print_table(title, rows):
-    """rows: (name, ours_s, torch1_s, torch2_s)."""
-    print(title)
-    print("%-22s %12s %12s %12s %12s %9s" %
-          ("layer", "ours ms", "torch1 ms", "torch2 ms", "torch best", "ours/best"))
-    for name, ours, t1, t2 in rows:
-        best = min(t1, t2)
-        print("%-22s %12.3f %12.3f %12.3f %12.3f %9.2f" %
-              (name, ours * 1e3, t1 * 1e3, t2 * 1e3, best * 1e3, ours / best), flush=True)
+HEADER = "%-22s %12s %12s %12s %12s %9s" % (
+    "layer", "ours ms", "torch1 ms", "torch2 ms", "torch best", "ours/best")
+
+
+def format_row(name, ours, t1, t2):
+    """One table row from seconds: ours, PyTorch with 1 and with 2 threads."""
+    best = min(t1, t2)
+    return "%-22s %12.3f %12.3f %12.3f %12.3f %9.2f" % (
+        name, ours * 1e3, t1 * 1e3, t2 * 1e3, best * 1e3, ours / best)
 
 
 # --- comparison: layers -----------------------------------------------------------------------
@@ -159,14 +154,15 @@ def compare_layers(args):
         sys.exit("unknown layers: %s" % ", ".join(unknown))
     rows = []
     print("layers: forward + backward at batch 32 (%s; PyTorch %s)" %
-          (binary, torch.__version__), flush=True)
+          (binary, torch.__version__))
+    print(HEADER, flush=True)
     for name in names:
         ours = ours_median_seconds(binary, name, args.repetitions)
         step = steps[name]()
         t1 = torch_median_seconds(step, 1)
         t2 = torch_median_seconds(step, 2)
         rows.append((name, ours, t1, t2))
-    print_table("", rows)
+        print(format_row(name, ours, t1, t2), flush=True)
     return rows
 
 

@@ -92,22 +92,29 @@ class MaxPool2d {
         for (int c = 0; c < channels_; ++c) {
           const S* in = x.data() + b * in_features() + c * in_area;
           const Eigen::Index o = b * out_features() + c * out_area;
-          for (int oy = 0; oy < out_h_; ++oy)
-            for (int ox = 0; ox < out_w_; ++ox) {
-              const int y0 = oy * stride_, x0 = ox * stride_;
-              std::int32_t best_at = y0 * in_w_ + x0;
-              S best = -std::numeric_limits<S>::infinity();
-              for (int i = y0; i < y0 + kernel_; ++i)
-                for (int j = x0; j < x0 + kernel_; ++j) {
-                  const S v = in[i * in_w_ + j];
-                  if (v > best || std::isnan(v)) {  // PyTorch's rule: first max, NaN wins
-                    best = v;
-                    best_at = i * in_w_ + j;
-                  }
+          S* out = y.data() + o;
+          std::int32_t* at = argmax ? argmax + o : nullptr;
+          // Window positions outermost, outputs of a row innermost: every output still sees its
+          // window in row-major order (so ties resolve as in PyTorch), while the independent
+          // outputs of a row overlap instead of forming one long dependency chain.
+          for (int oy = 0; oy < out_h_; ++oy) {
+            S* best = out + oy * out_w_;
+            std::int32_t* best_at = at ? at + oy * out_w_ : nullptr;
+            for (int ox = 0; ox < out_w_; ++ox) best[ox] = -std::numeric_limits<S>::infinity();
+            if (best_at)
+              for (int ox = 0; ox < out_w_; ++ox) best_at[ox] = oy * stride_ * in_w_ + ox * stride_;
+            for (int i = oy * stride_; i < oy * stride_ + kernel_; ++i)
+              for (int j = 0; j < kernel_; ++j) {
+                const S* row = in + i * in_w_ + j;
+                for (int ox = 0; ox < out_w_; ++ox) {
+                  const S v = row[ox * stride_];
+                  // PyTorch's rule: the first maximum wins, NaN wins.
+                  const bool take = v > best[ox] || v != v;
+                  best[ox] = take ? v : best[ox];
+                  if (best_at) best_at[ox] = take ? i * in_w_ + ox * stride_ + j : best_at[ox];
                 }
-              y.data()[o + oy * out_w_ + ox] = best;
-              if (argmax) argmax[o + oy * out_w_ + ox] = best_at;
-            }
+              }
+          }
         }
     });
   }
