@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <lookaround/objects/object_dataset.hpp>
 #include <vector>
 
@@ -34,9 +35,12 @@ int main(int argc, char** argv) {
   }
   const double make_s = seconds_since(t);
 
+  // CPU time too: on a shared machine the wall time says more about the neighbours.
   t = Clock::now();
+  const std::clock_t cpu0 = std::clock();
   const auto grids = render_viewgrids<modelnet>(meshes, lights);
   const double render_s = seconds_since(t);
+  const double render_cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   t = Clock::now();
   std::vector<std::size_t> areas(n);
@@ -50,9 +54,10 @@ int main(int argc, char** argv) {
   std::printf("objects: %zu (%zu categories, %.0f triangles on average), threads: %d\n", n,
               cats.size(), static_cast<double>(triangles) / static_cast<double>(n), thread_count());
   std::printf(
-      "render %zu x %d views at %dx%d (supersample %d): %.2f s, %.0f views/s%s\n", n,
-      modelnet::views, modelnet::height, modelnet::width, RenderOptions{}.supersample, render_s,
-      views / render_s,
+      "render %zu x %d views at %dx%d (supersample %d): %.2f s wall (%.2f s CPU, all threads), "
+      "%.0f views/s%s\n",
+      n, modelnet::views, modelnet::height, modelnet::width, RenderOptions{}.supersample, render_s,
+      render_cpu, views / render_s,
       n == 1000 ? (render_s < 60 ? "  [target < 60 s: met]" : "  [target < 60 s: MISSED]") : "");
   std::printf("make meshes (one thread): %.2f s; 50^3 voxel surface areas: %.2f s\n", make_s,
               voxel_s);

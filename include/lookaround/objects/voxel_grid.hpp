@@ -71,42 +71,62 @@ inline VoxelGrid voxelize(const Mesh& mesh, int resolution = 50) {
     const Eigen::Vector3f a = frame.to_voxels(mesh.vertices[static_cast<std::size_t>(t[0])]);
     const Eigen::Vector3f b = frame.to_voxels(mesh.vertices[static_cast<std::size_t>(t[1])]);
     const Eigen::Vector3f c = frame.to_voxels(mesh.vertices[static_cast<std::size_t>(t[2])]);
-    const float longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-    const int n = std::max(1, static_cast<int>(std::ceil(longest / 0.45f)));
-    for (int i = 0; i <= n; ++i)
-      for (int j = 0; i + j <= n; ++j) {
-        const float wb = static_cast<float>(i) / static_cast<float>(n);
-        const float wc = static_cast<float>(j) / static_cast<float>(n);
-        mark(a + wb * (b - a) + wc * (c - a));
-      }
-  }
-  // Flood the outside from the border (empty by the margin) through 6-connected empty voxels.
-  std::vector<std::uint8_t> outside(grid.cells.size(), 0);
-  std::vector<std::size_t> stack;
-  auto visit = [&](int x, int y, int z) {
-    const std::size_t i = grid.index(x, y, z);
-    if (!grid.cells[i] && !outside[i]) {
-      outside[i] = 1;
-      stack.push_back(i);
+    // A lattice stepping at most h along a->b and along a->c (so long thin triangles cost few
+    // samples), plus the edge b->c sampled at h: every sample has a neighbour under a voxel away.
+    constexpr float h = 0.45f;
+    const int n1 = std::max(1, static_cast<int>(std::ceil((b - a).norm() / h)));
+    const int n2 = std::max(1, static_cast<int>(std::ceil((c - a).norm() / h)));
+    const int n3 = std::max(1, static_cast<int>(std::ceil((c - b).norm() / h)));
+    const Eigen::Vector3f du = (b - a) / static_cast<float>(n1),
+                          dv = (c - a) / static_cast<float>(n2);
+    for (int i = 0; i <= n1; ++i) {
+      const Eigen::Vector3f row = a + static_cast<float>(i) * du;
+      for (int j = 0;
+           static_cast<long>(i) * n2 + static_cast<long>(j) * n1 <= static_cast<long>(n1) * n2; ++j)
+        mark(row + static_cast<float>(j) * dv);
     }
+    for (int k = 0; k <= n3; ++k)
+      mark(b + (c - b) * (static_cast<float>(k) / static_cast<float>(n3)));
+  }
+  // Flood the outside from the border (empty by the margin) through 6-connected empty voxels,
+  // on a copy padded by a wall layer so that neighbours need neither bounds checks nor divisions.
+  // States: 0 empty, 1 surface, 2 outside, 3 wall.
+  const std::size_t p = static_cast<std::size_t>(r) + 2;
+  std::vector<std::uint8_t> state(p * p * p, 3);
+  auto padded = [p](int x, int y, int z) {
+    return ((static_cast<std::size_t>(x) + 1) * p + static_cast<std::size_t>(y) + 1) * p +
+           static_cast<std::size_t>(z) + 1;
   };
+  std::vector<std::uint32_t> stack;  // r <= 1024: padded indices fit in 32 bits
+  stack.reserve(static_cast<std::size_t>(r) * r * 8);
+  for (int x = 0; x < r; ++x)
+    for (int y = 0; y < r; ++y)
+      for (int z = 0; z < r; ++z) {
+        const std::size_t i = padded(x, y, z);
+        state[i] = grid.cells[grid.index(x, y, z)];
+        if (state[i] == 0 &&
+            (x == 0 || y == 0 || z == 0 || x == r - 1 || y == r - 1 || z == r - 1)) {
+          state[i] = 2;
+          stack.push_back(static_cast<std::uint32_t>(i));
+        }
+      }
+  const auto q = static_cast<std::ptrdiff_t>(p);
+  const std::ptrdiff_t steps[6] = {1, q, q * q, -1, -q, -q * q};  // +-1 in z, y and x
+  while (!stack.empty()) {
+    const auto i = static_cast<std::ptrdiff_t>(stack.back());
+    stack.pop_back();
+    for (std::ptrdiff_t step : steps) {
+      const auto j = static_cast<std::size_t>(i + step);
+      if (state[j] == 0) {
+        state[j] = 2;
+        stack.push_back(static_cast<std::uint32_t>(j));
+      }
+    }
+  }
   for (int x = 0; x < r; ++x)
     for (int y = 0; y < r; ++y)
       for (int z = 0; z < r; ++z)
-        if (x == 0 || y == 0 || z == 0 || x == r - 1 || y == r - 1 || z == r - 1) visit(x, y, z);
-  while (!stack.empty()) {
-    const std::size_t i = stack.back();
-    stack.pop_back();
-    const int z = static_cast<int>(i % r), y = static_cast<int>(i / r % r),
-              x = static_cast<int>(i / r / r);
-    if (x > 0) visit(x - 1, y, z);
-    if (x < r - 1) visit(x + 1, y, z);
-    if (y > 0) visit(x, y - 1, z);
-    if (y < r - 1) visit(x, y + 1, z);
-    if (z > 0) visit(x, y, z - 1);
-    if (z < r - 1) visit(x, y, z + 1);
-  }
-  for (std::size_t i = 0; i < grid.cells.size(); ++i) grid.cells[i] = outside[i] ? 0 : 1;
+        grid.cells[grid.index(x, y, z)] = state[padded(x, y, z)] == 2 ? 0 : 1;
   return grid;
 }
 
