@@ -7,6 +7,9 @@ named on the command line:
     /usr/bin/python3 benchmarks/compare_pytorch.py layers          # just the layer table
     /usr/bin/python3 benchmarks/compare_pytorch.py layers --only sense.conv2 decode.deconv3
 
+"train_step": one phase-2 training iteration of the whole network (B = 32, T = 4), against
+benchmarks/train_step (see benchmarks/pytorch_train_step.py).
+
 "layers": forward + backward (input gradient included) of every layer of the published
 network at batch 32. Ours comes from the Google Benchmark program benchmarks/layers
 (bench_layers, built with -DLOOKAROUND_BUILD_BENCHMARKS=ON), median of its repetitions;
@@ -25,6 +28,7 @@ import sys
 import time
 
 import torch
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 DEFAULT_LAYER_BINARY = ROOT / "build" / "benchmarks" / "layers" / "bench_layers"
@@ -166,8 +170,14 @@ def compare_layers(args):
     return rows
 
 
+def compare_train_step(args):
+    from pytorch_train_step import compare_train_step as run
+    return run(args, torch_median_seconds)
+
+
 COMPARISONS = {
     "layers": compare_layers,
+    "train_step": compare_train_step,
 }
 
 
@@ -178,6 +188,10 @@ def main(argv):
                         help="any of: %s (default: all)" % ", ".join(COMPARISONS))
     parser.add_argument("--layer-binary", default=str(DEFAULT_LAYER_BINARY),
                         help="the bench_layers program (default: %(default)s)")
+    parser.add_argument("--train-step-binary",
+                        default=str(ROOT / "build" / "benchmarks" / "train_step" /
+                                    "lookaround_bench_train_step"),
+                        help="the lookaround_bench_train_step program (default: %(default)s)")
     parser.add_argument("--only", nargs="+", metavar="LAYER",
                         help="layers comparison: just these layers")
     parser.add_argument("--repetitions", type=int, default=5,

@@ -1,0 +1,85 @@
+"""The "train_step" comparison of compare_pytorch.py: one phase-2 training iteration of the
+published network (B = 32, T = 4, sun360 shapes, SENSE and FUSE frozen, reconstruction loss
+summed over glimpses plus actor-critic with entropy, gradient clipping at 10, Adam with weight
+decay) in PyTorch with 1 and 2 threads, against benchmarks/train_step (lookaround), which runs the
+same iteration. Both are timed in the same run, one right after the other."""
+import pathlib
+import re
+import subprocess
+import sys
+
+import torch
+import torch.nn.functional as F
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tools"))
+from fixtures.model import PublishedNetwork  # noqa: E402  (the network of tests' parity fixture)
+
+DEFAULT_TRAIN_STEP_BINARY = ROOT / "build" / "benchmarks" / "train_step" / "lookaround_bench_train_step"
+
+
+def published_iteration():
+    """Returns a callable running one training iteration of the published network."""
+    N, M, C, A, B, T = 4, 8, 3, 25, 32, 4
+    torch.manual_seed(0)
+    net = PublishedNetwork(N, M, C, A)
+    for module in (net.sense_im, net.sense_pro, net.fuse):
+        for p in module.parameters():
+            p.requires_grad_(False)
+    params = [p for p in net.parameters() if p.requires_grad]
+    opt = torch.optim.Adam(params, lr=1e-4, weight_decay=1e-6)
+    views = torch.rand(B, N, M, C, 32, 32) - 0.5
+    net.train()
+
+    def step():
+        hidden = (torch.zeros(1, B, 256), torch.zeros(1, B, 256))
+        e = torch.randint(0, N, (B,))
+        a = torch.randint(0, M, (B,))
+        target = views.reshape(B, -1)
+        pro = torch.stack([torch.zeros(B), torch.zeros(B), e.float()], dim=1)
+        loss = 0.0
+        log_probs, values, entropies = [], [], []
+        for t in range(T):
+            probs, value, decoded, hidden = net(views[torch.arange(B), e, a], pro, t, hidden)
+            err = ((decoded.reshape(B, -1) - target) ** 2).mean(dim=1)
+            loss = loss + err.mean()
+            if t < T - 1:
+                act = probs.multinomial(1)[:, 0]
+                log_probs.append((probs[torch.arange(B), act] + 1e-7).log())
+                entropies.append(-(probs * (probs + 1e-7).log()).sum(dim=1))
+                values.append(value[:, 0])
+                de, da = act // 5 - 2, act % 5 - 2
+                new_e = (e + de).clamp(0, N - 1)
+                pro = torch.stack([(new_e - e).float(), da.float(), new_e.float()], dim=1)
+                e, a = new_e, (a + da) % M
+        R = -err.detach()
+        for t in reversed(range(T - 1)):
+            adv = R - values[t].detach()
+            loss = loss - (log_probs[t] * adv).mean() + 1e-2 * ((R - values[t]) ** 2).mean() \
+                - 1e-4 * entropies[t].mean()
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(params, 10)
+        opt.step()
+
+    return step
+
+
+def compare_train_step(args, torch_median_seconds):
+    binary = pathlib.Path(args.train_step_binary)
+    if not binary.exists():
+        sys.exit("no %s: build it with -DLOOKAROUND_BUILD_BENCHMARKS=ON "
+                 "(--target lookaround_bench_train_step) or pass --train-step-binary" % binary)
+    out = subprocess.run([str(binary), "--repeats", "5"], check=True, capture_output=True,
+                         text=True).stdout
+    ours = float(re.search(r"train_step_seconds ([0-9.]+)", out).group(1))
+    act_ms = float(re.search(r"act_step_ms ([0-9.]+)", out).group(1))
+    step = published_iteration()
+    t1 = torch_median_seconds(step, 1, min_run_seconds=0.0, runs=5)
+    t2 = torch_median_seconds(step, 2, min_run_seconds=0.0, runs=5)
+    best = min(t1, t2)
+    print("train_step: one iteration, B=32, T=4, sun360 (PyTorch %s)" % torch.__version__)
+    print("  lookaround %.3f s   PyTorch 1 thread %.3f s, 2 threads %.3f s   ratio ours/best %.2f"
+          % (ours, t1, t2, ours / best))
+    print("  lookaround act-only glimpse (batch 1): %.3f ms" % act_ms, flush=True)
+    return ours, t1, t2
