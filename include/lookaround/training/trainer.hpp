@@ -74,6 +74,8 @@ class Trainer {
     if (o_.episode_length < 1) throw std::invalid_argument("Trainer: episode_length must be >= 1");
     if (o_.batch_size < 2)
       throw std::invalid_argument("Trainer: batch_size must be >= 2 (BatchNorm)");
+    // The demonstration hook owns the cross-entropy scale of its steps.
+    if constexpr (Imitate::active) o_.loss.imitation_weight = imitate_.weight();
     const bool phase2 = o_.episode_length > 1 && o_.freeze_sense_fuse;
     model_.set_frozen(model::Part::sense, phase2);
     model_.set_frozen(model::Part::fuse, phase2);
