@@ -122,8 +122,10 @@ class Experiment {
         [&] { return evaluation::evaluate(rnd_, test, mean, policies::RandomPolicy{}, eo); });
     run("large-action",
         [&] { return evaluation::evaluate(rnd_, test, mean, policies::LargeActionPolicy{}, eo); });
-    run("peek-saliency",
-        [&] { return evaluation::evaluate(rnd_, test, mean, policies::PeekSaliencyPolicy{}, eo); });
+    run("peek-saliency", [&] {
+      return evaluation::evaluate(rnd_, test, mean,
+                                  policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), eo);
+    });
     run("horizon-sweep",
         [&] { return evaluation::evaluate(rnd_, test, mean, policies::HorizonSweepPolicy{}, eo); });
     policies::LearnedPolicy learned;
