@@ -78,7 +78,7 @@ TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
   }
 }
 
-TEST_CASE("frozen SENSE and FUSE get no gradient; the rest still learns", "[model]") {
+TEST_CASE("frozen SENSE and FUSE get no gradient while the rest still learns", "[model]") {
   Rng rng(4);
   TinyModel m;
   m.reset_parameters(rng);

@@ -122,7 +122,7 @@ TEST_CASE("bad checkpoints fail with an error that names the problem", "[trainin
   CHECK(fs::exists(good));
 }
 
-TEST_CASE("same seed gives bit-identical metrics; resume gives the uninterrupted run",
+TEST_CASE("same seed gives bit-identical metrics and resume gives the uninterrupted run",
           "[training][checkpoint]") {
   const auto data = small_scenes();
   auto run = [&](const fs::path& dir, int epochs, bool resume) {
