@@ -98,7 +98,7 @@ TEST_CASE("memorize: a viewgrid whose every view was seen has error zero", "[eva
         0.0);
 }
 
-TEST_CASE("one-view is the first glimpse of any policy; adversarial >= average", "[evaluation]") {
+TEST_CASE("one-view is the first glimpse of any policy, adversarial >= average", "[evaluation]") {
   Model m = untrained();
   const auto data = grids(4);
   evaluation::EvaluationOptions one;

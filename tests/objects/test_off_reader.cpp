@@ -133,7 +133,7 @@ TEST_CASE("OFF malformations are errors naming the line", "[off]") {
         "bad.off:7: every face is degenerate");
 }
 
-TEST_CASE("load_off names the path; a huge count in a short file fails fast", "[off]") {
+TEST_CASE("load_off names the path, a huge count in a short file fails fast", "[off]") {
   CHECK_THROWS_WITH(load_off("/nonexistent/x.off"), "/nonexistent/x.off: cannot open");
   // 19 million promised vertices, three present: an error at the end of the data, not an
   // allocation of 19 million vertices up front.

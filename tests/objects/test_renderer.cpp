@@ -99,7 +99,7 @@ TEST_CASE("the top elevation sees the top of an asymmetric object, not its botto
   CHECK(grid[static_cast<std::size_t>(G::view_index(0, 0) * G::view_size + c)] < 40);
 }
 
-TEST_CASE("views of any size; bad sizes and options are rejected", "[renderer]") {
+TEST_CASE("views of any size, bad sizes and options are rejected", "[renderer]") {
   const Mesh cube = box_mesh(Eigen::Vector3f::Zero(), Eigen::Vector3f::Constant(1.0f));
   RenderOptions opt;
   const auto img = render(cube, Camera::on_sphere(10, 0, opt.distance), {}, 20, 50, opt);

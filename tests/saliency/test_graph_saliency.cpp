@@ -51,7 +51,7 @@ TEST_CASE("activation and normalisation are the stationary distributions of thei
   for (int i = 0; i < n; ++i) CHECK(norm[i] / mass == Approx(pi2[i]).epsilon(1e-6));
 }
 
-TEST_CASE("a uniform view has no saliency; a spot is where the map peaks", "[saliency]") {
+TEST_CASE("a uniform view has no saliency, a spot is where the map peaks", "[saliency]") {
   const GraphSaliency gbvs;
   const int H = 32, W = 32;
   std::vector<double> view(H * W, 0.3);
@@ -104,7 +104,7 @@ TEST_CASE("colour opponency makes an iso-luminant patch salient", "[saliency]") 
   CHECK(gray[1].size() == 4);
 }
 
-TEST_CASE("small views keep their own side; bad input is refused", "[saliency]") {
+TEST_CASE("small views keep their own side, bad input is refused", "[saliency]") {
   const GraphSaliency gbvs;
   std::vector<double> view(4 * 4, 0.5);
   view[5] = 1.0;
