@@ -130,26 +130,12 @@ class LookAroundModel {
       if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
     }
     if (parts.critic) critic_.forward(c.act_input, c.value, c.critic);
-    if (parts.decode) {
-      if (options_.normalize_decoder_input) {
-        c.l1_norm = h.cwiseAbs().rowwise().sum().cwiseMax(S(1e-12));
-        c.decode_input = h.array().colwise() / c.l1_norm.col(0).array();
-        decode_.forward(c.decode_input, c.prediction, c.decode);
-      } else {
-        decode_.forward(h, c.prediction, c.decode);
-      }
-    }
+    if (parts.decode) run_decoder(h, c.l1_norm, c.decode_input, c.prediction, c.decode);
   }
 
   /// Decodes a state's viewgrid (inference; for deployment after act-only steps).
   void decode(const State& state, Tensor& prediction) {
-    const Tensor& h = state.h;
-    if (options_.normalize_decoder_input) {
-      decode_in_ = h.array().colwise() / h.cwiseAbs().rowwise().sum().cwiseMax(S(1e-12)).array();
-      decode_.forward(decode_in_, prediction, decode_cache_);
-    } else {
-      decode_.forward(h, prediction, decode_cache_);
-    }
+    run_decoder(state.h, decode_norm_, decode_in_, prediction, decode_cache_);
   }
 
   /// The same glimpse backward. Gradients of the loss with respect to this step's outputs are
@@ -259,6 +245,16 @@ class LookAroundModel {
   }
 
  private:
+  // DECODE of h, through the published L1 normalisation (y = h / sum |h|) when it is on; `norm`
+  // and `input` keep what backward needs.
+  void run_decoder(const Tensor& h, Tensor& norm, Tensor& input, Tensor& prediction,
+                   typename ViewgridDecoder<G, S>::Cache& cache) {
+    if (!options_.normalize_decoder_input) return decode_.forward(h, prediction, cache);
+    norm = h.cwiseAbs().rowwise().sum().cwiseMax(S(1e-12));
+    input = h.array().colwise() / norm.col(0).array();
+    decode_.forward(input, prediction, cache);
+  }
+
   void check_inputs(const Tensor& views, const Tensor& proprio) const {
     if (views.cols() != G::view_size)
       throw std::invalid_argument(
@@ -279,7 +275,7 @@ class LookAroundModel {
   nn::LSTM<S> lstm_;
   PolicyHead<S> act_, critic_;
   ViewgridDecoder<G, S> decode_;
-  Tensor decode_in_;
+  Tensor decode_in_, decode_norm_;
   typename ViewgridDecoder<G, S>::Cache decode_cache_;
   // Backward's intermediate gradients, reused across calls.
   Tensor dh_total_, dc_in_, g_dec_, g_logits_, g_act_in_, g_fused_, g_a_, g_b_, g_c_, g_pro_;
