@@ -97,6 +97,19 @@ TEST_CASE("Conv2d gradients match finite differences", "[nn][conv2d][gradcheck]"
   SECTION("published 5x5 pad 2 at 7x7, batch large enough for grouped GEMMs") {
     check_conv_gradients({9, 3, 4, 5, 1, 2, 7, 7});
   }
+  // Enough channels for the direct kernels (direct_conv.hpp), with rows longer than one
+  // register segment, output channels that do not fill whole blocks, and every kernel size
+  // path of the weight gradient (two kernel rows at a time, then one).
+  SECTION("direct: 5x5 pad 2, 11 wide, 20 -> 18 channels") {
+    check_conv_gradients({3, 20, 18, 5, 1, 2, 6, 11});
+  }
+  SECTION("direct: 3x3 pad 0, 16 -> 16 channels") {
+    check_conv_gradients({2, 16, 16, 3, 1, 0, 5, 9});
+  }
+  SECTION("direct: 7x7 pad 3 and 2x2 pad 1") {
+    check_conv_gradients({2, 16, 17, 7, 1, 3, 4, 5});
+    check_conv_gradients({2, 17, 16, 2, 1, 1, 3, 4});
+  }
 }
 
 TEST_CASE("Conv2d matches PyTorch", "[nn][conv2d][pytorch]") {
@@ -140,7 +153,11 @@ TEST_CASE("Conv2d matches PyTorch", "[nn][conv2d][pytorch]") {
       layer.backward(dy, &dx, cache);
       CHECK(close(subsample(y, f, "y"), f["y"].as_row<float>()));
       CHECK(close(subsample(dx, f, "dx"), f["dx"].as_row<float>()));
-      CHECK(close(subsample(layer.weight().grad, f, "dweight"), f["dweight"].as_row<float>()));
+      // dW sums batch * 49..1024 products of size ~1 that cancel to ~0.02 in places: PyTorch's
+      // own float result is 2.5e-5 from the exact (double) one there, so a different summation
+      // order, even an exact one, cannot meet 1e-5 everywhere.
+      CHECK(
+          close(subsample(layer.weight().grad, f, "dweight"), f["dweight"].as_row<float>(), 1e-4));
       CHECK(close(layer.bias().grad, f["dbias"].as_row<float>()));
     }
   }

@@ -1,11 +1,13 @@
-// Conv2d: PyTorch's nn.Conv2d (square kernel, stride, zero padding) as im2col + GEMM, batched
-// over rows of C*H*W images and split over the worker threads by sample.
+// Conv2d: PyTorch's nn.Conv2d (square kernel, stride, zero padding), batched over rows of C*H*W
+// images and split over the worker threads by sample: direct register-blocked kernels for stride
+// 1 with enough channels (SENSE's conv2 and conv3), im2col + GEMM otherwise.
 #pragma once
 
 #include <stdexcept>
 #include <string>
 
 #include "lookaround/core/parallel.hpp"
+#include "lookaround/nn/direct_conv.hpp"
 #include "lookaround/nn/im2col.hpp"
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/tensor.hpp"
@@ -28,7 +30,16 @@ class Conv2d {
                             name)),
         out_channels_(out_channels),
         weight_(name + ".weight", out_channels, geom_.rows()),
-        bias_(name + ".bias", 1, out_channels) {}
+        bias_(name + ".bias", 1, out_channels),
+        direct_(
+            detail::DirectConv<S>::suitable(in_channels, out_channels, kernel, stride, padding)) {
+    if (direct_) {
+      fwd_ = {in_channels, out_channels, kernel, padding, in_height, in_width};
+      // The input gradient is the output gradient convolved with the flipped, transposed
+      // weights at padding kernel - 1 - padding.
+      bwd_ = {out_channels, in_channels, kernel, kernel - 1 - padding, geom_.grid_h, geom_.grid_w};
+    }
+  }
 
   int in_channels() const { return geom_.channels; }
   int out_channels() const { return out_channels_; }
@@ -49,6 +60,7 @@ class Conv2d {
   /// Inference.
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
     check(x);
+    if (direct_) return forward_direct(x, y);
     const Eigen::Index batch = x.rows(), kc = geom_.rows(), n_pix = geom_.cols();
     const Eigen::Index co = out_channels_, in_stride = in_features(), out_stride = out_features();
     y.resize(batch, out_stride);
@@ -87,6 +99,7 @@ class Conv2d {
     const Eigen::Index batch = cache.x.rows(), kc = geom_.rows(), n_pix = geom_.cols();
     const Eigen::Index co = out_channels_, in_stride = in_features(), out_stride = out_features();
     check_grad(dy, batch);
+    if (direct_) return backward_direct(dy, dx, cache);
     const bool need_w = !weight_.frozen, need_b = !bias_.frozen;
     if (dx) dx->resize(batch, in_stride);
     S* dxd = dx ? dx->data() : nullptr;
@@ -134,6 +147,69 @@ class Conv2d {
   ParameterList<S> parameters() { return {&weight_, &bias_}; }
 
  private:
+  void forward_direct(const Tensor<S>& x, Tensor<S>& y) const {
+    const Eigen::Index in_stride = in_features(), out_stride = out_features();
+    y.resize(x.rows(), out_stride);
+    // Packed once on the calling thread, read by every worker.
+    S* packed = detail::direct_scratch<S>(0, fwd_.packed_size());
+    fwd_.pack_weights(weight_.value.data(), packed);
+    S* bias = detail::direct_scratch<S>(1, fwd_.out_c_pad);
+    std::fill(bias, bias + fwd_.out_c_pad, S(0));
+    std::copy(bias_.value.data(), bias_.value.data() + out_channels_, bias);
+    parallel_for(0, x.rows(), [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      S* xp = detail::direct_scratch<S>(2, fwd_.padded_size());
+      for (std::ptrdiff_t b = lo; b < hi; ++b) {
+        fwd_.pad_image(x.data() + b * in_stride, xp);
+        fwd_.run(xp, packed, bias, y.data() + b * out_stride);
+      }
+    });
+  }
+  void backward_direct(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
+    const Eigen::Index batch = cache.x.rows(), n_pix = geom_.cols(), taps = geom_.rows();
+    const Eigen::Index co = out_channels_, in_stride = in_features(), out_stride = out_features();
+    const bool need_w = !weight_.frozen, need_b = !bias_.frozen;
+    if (dx) dx->resize(batch, in_stride);
+    const int parts = thread_count();
+    const Eigen::Index np = weight_.size() + bias_.size();
+    S* partials = detail::zeroed_partials<S>(parts, np);
+    S* flipped = nullptr;
+    if (dx) {
+      flipped = detail::direct_scratch<S>(0, bwd_.packed_size());
+      bwd_.pack_flipped(weight_.value.data(), flipped);
+    }
+    parallel_for(0, batch, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int k) {
+      const Eigen::Index pad_c = fwd_.out_c_pad;
+      S* dwt = nullptr;
+      if (need_w) {
+        dwt = detail::direct_scratch<S>(3, fwd_.packed_size());
+        std::fill(dwt, dwt + fwd_.packed_size(), S(0));
+      }
+      for (std::ptrdiff_t b = lo; b < hi; ++b) {
+        const S* g = dy.data() + b * out_stride;
+        if (need_w) {
+          S* xp = detail::direct_scratch<S>(2, fwd_.padded_size());
+          S* dyt = detail::direct_scratch<S>(4, n_pix * pad_c);
+          fwd_.pad_image(cache.x.data() + b * in_stride, xp);
+          fwd_.to_channels_last(g, dyt);
+          fwd_.accumulate_weight_grad(xp, dyt, dwt);
+        }
+        if (dx) {
+          S* gp = detail::direct_scratch<S>(5, bwd_.padded_size());
+          bwd_.pad_image(g, gp);
+          bwd_.run(gp, flipped, nullptr, dx->data() + b * in_stride);
+        }
+      }
+      S* part = partials + k * np;
+      if (need_w)
+        for (Eigen::Index o = 0; o < co; ++o)
+          for (Eigen::Index t = 0; t < taps; ++t) part[o * taps + t] += dwt[t * pad_c + o];
+      if (need_b)
+        detail::channel_sums(dy.data() + lo * out_stride, out_stride, static_cast<int>(hi - lo), co,
+                             n_pix, part + weight_.size());
+    });
+    detail::reduce_partials(partials, parts, weight_, bias_);
+  }
+
   static ConvGeometry make_geometry(int in_channels, int out_channels, int kernel, int stride,
                                     int padding, int in_height, int in_width,
                                     const std::string& name) {
@@ -173,6 +249,8 @@ class Conv2d {
   ConvGeometry geom_;
   int out_channels_ = 0;
   Parameter<S> weight_, bias_;
+  bool direct_ = false;
+  detail::DirectConv<S> fwd_, bwd_;  // the direct kernels' shapes, when direct_
 };
 
 }  // namespace lookaround::nn

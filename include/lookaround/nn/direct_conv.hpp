@@ -1,0 +1,231 @@
+// DirectConv: stride-1 convolution kernels that keep a block of output channels times a row
+// segment of outputs in SIMD registers, for Conv2d's forward, input gradient and weight gradient.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace lookaround::nn::detail {
+
+/// Grow-only per-thread scratch of the direct kernels (separate from im2col's slots).
+template <class S>
+S* direct_scratch(int slot, Eigen::Index n) {
+  thread_local std::vector<S> buffers[6];
+  auto& b = buffers[slot];
+  if (b.size() < static_cast<std::size_t>(n)) b.resize(static_cast<std::size_t>(n));
+  return b.data();
+}
+
+/// A stride-1 convolution of an in_c x h x w image with zero padding `pad` and a k x k kernel
+/// into out_c channels. The image is first copied into a zero-bordered buffer (in_c planes of
+/// hp x wp) wide enough that every row segment of `seg` outputs reads inside it, so the inner
+/// loops have no bounds tests. Output channels are padded to whole register blocks.
+///
+/// Why not im2col + GEMM: at SENSE's shapes (15x15 and 7x7 images) the column matrix is 25x the
+/// image, the GEMMs are thin, and copying plus packing cost as much as the multiply-adds.
+template <class S>
+struct DirectConv {
+  using Packet = typename Eigen::internal::packet_traits<S>::type;
+  static constexpr int lanes = Eigen::internal::unpacket_traits<Packet>::size;
+  static constexpr int vectors = 2;  // output-channel packets per register block
+  static constexpr int block = lanes * vectors;
+  static constexpr int max_seg = 8;  // outputs of a row per register block
+  static constexpr int max_kernel = 7;
+
+  int in_c = 0, out_c = 0, k = 1, pad = 0, h = 0, w = 0;
+  int out_h = 0, out_w = 0, seg = 1, wide_w = 0, hp = 0, wp = 0, out_c_pad = 0;
+
+  /// Whether these kernels handle the convolution (stride 1, padding below the kernel, channel
+  /// counts that fill most of a register block); otherwise the caller lowers to GEMMs.
+  static bool suitable(int in_c, int out_c, int k, int stride, int pad) {
+    return stride == 1 && pad < k && k <= max_kernel && in_c * 2 >= block && out_c * 2 >= block;
+  }
+
+  DirectConv() = default;
+  DirectConv(int in_channels, int out_channels, int kernel, int padding, int height, int width)
+      : in_c(in_channels), out_c(out_channels), k(kernel), pad(padding), h(height), w(width) {
+    out_h = h + 2 * pad - k + 1;
+    out_w = w + 2 * pad - k + 1;
+    const int segments = (out_w + max_seg - 1) / max_seg;
+    seg = (out_w + segments - 1) / segments;
+    wide_w = segments * seg;
+    hp = out_h + k - 1;
+    wp = wide_w + k - 1;
+    out_c_pad = (out_c + block - 1) / block * block;
+  }
+
+  Eigen::Index plane() const { return Eigen::Index{hp} * wp; }
+  Eigen::Index padded_size() const { return Eigen::Index{in_c} * plane(); }
+  Eigen::Index taps() const { return Eigen::Index{in_c} * k * k; }
+  /// Size of the packed weights and of the weight gradient, (in_c * k * k) x out_c_pad.
+  Eigen::Index packed_size() const { return taps() * out_c_pad; }
+
+  /// Copies an in_c x h x w image into the zero-bordered buffer `xp` (padded_size() values).
+  void pad_image(const S* image, S* xp) const {
+    std::fill(xp, xp + padded_size(), S(0));
+    for (int c = 0; c < in_c; ++c)
+      for (int y = 0; y < h; ++y)
+        std::copy(image + (Eigen::Index{c} * h + y) * w, image + (Eigen::Index{c} * h + y + 1) * w,
+                  xp + c * plane() + Eigen::Index{y + pad} * wp + pad);
+  }
+
+  /// Packs a weight (out_c, in_c*k*k), as Conv2d stores it, to (in_c*k*k, out_c_pad).
+  void pack_weights(const S* weight, S* packed) const {
+    std::fill(packed, packed + packed_size(), S(0));
+    for (int o = 0; o < out_c; ++o)
+      for (Eigen::Index t = 0; t < taps(); ++t) packed[t * out_c_pad + o] = weight[o * taps() + t];
+  }
+  /// Packs a Conv2d weight (in_c, out_c*k*k) seen from its input gradient: this convolution
+  /// (in = the layer's output channels) uses it transposed and flipped in both directions.
+  void pack_flipped(const S* weight, S* packed) const {
+    std::fill(packed, packed + packed_size(), S(0));
+    const int kk = k * k;
+    for (int i = 0; i < in_c; ++i)
+      for (int o = 0; o < out_c; ++o)
+        for (int t = 0; t < kk; ++t)
+          packed[(Eigen::Index{i} * kk + t) * out_c_pad + o] =
+              weight[(Eigen::Index{i} * out_c + o) * kk + (kk - 1 - t)];
+  }
+
+  /// out (out_c x out_h x out_w, planar) = convolution of the padded image `xp` with the packed
+  /// weights, plus `bias` (out_c_pad values) when not null.
+  void run(const S* xp, const S* packed, const S* bias, S* out) const {
+    switch (seg) {
+      case 1:
+        return run_segments<1>(xp, packed, bias, out);
+      case 2:
+        return run_segments<2>(xp, packed, bias, out);
+      case 3:
+        return run_segments<3>(xp, packed, bias, out);
+      case 4:
+        return run_segments<4>(xp, packed, bias, out);
+      case 5:
+        return run_segments<5>(xp, packed, bias, out);
+      case 6:
+        return run_segments<6>(xp, packed, bias, out);
+      case 7:
+        return run_segments<7>(xp, packed, bias, out);
+      default:
+        return run_segments<8>(xp, packed, bias, out);
+    }
+  }
+
+  /// dwt (in_c*k*k x out_c_pad) += correlation of the padded image `xp` with the output
+  /// gradient `dyt`, stored channels-last (out_h*out_w rows of out_c_pad values).
+  void accumulate_weight_grad(const S* xp, const S* dyt, S* dwt) const {
+    switch (k) {
+      case 1:
+        return weight_grad<1>(xp, dyt, dwt);
+      case 2:
+        return weight_grad<2>(xp, dyt, dwt);
+      case 3:
+        return weight_grad<3>(xp, dyt, dwt);
+      case 4:
+        return weight_grad<4>(xp, dyt, dwt);
+      case 5:
+        return weight_grad<5>(xp, dyt, dwt);
+      case 6:
+        return weight_grad<6>(xp, dyt, dwt);
+      default:
+        return weight_grad<7>(xp, dyt, dwt);
+    }
+  }
+
+  /// Transposes a planar out_c x (out_h*out_w) gradient to channels-last rows of out_c_pad.
+  void to_channels_last(const S* dy, S* dyt) const {
+    const Eigen::Index n = Eigen::Index{out_h} * out_w;
+    if (out_c_pad != out_c) std::fill(dyt, dyt + n * out_c_pad, S(0));
+    for (int o = 0; o < out_c; ++o)
+      for (Eigen::Index p = 0; p < n; ++p) dyt[p * out_c_pad + o] = dy[o * n + p];
+  }
+
+ private:
+  template <int R>
+  void run_segments(const S* xp, const S* packed, const S* bias, S* out) const {
+    using Eigen::internal::pmadd;
+    using Eigen::internal::pset1;
+    const Eigen::Index area = Eigen::Index{out_h} * out_w;
+    alignas(64) S tile[R * block];
+    for (int cb = 0; cb < out_c_pad; cb += block)
+      for (int y = 0; y < out_h; ++y)
+        for (int x0 = 0; x0 < wide_w; x0 += R) {
+          Packet acc[R][vectors];
+          for (int v = 0; v < vectors; ++v) {
+            const Packet b =
+                bias ? Eigen::internal::ploadu<Packet>(bias + cb + v * lanes) : pset1<Packet>(S(0));
+            for (int r = 0; r < R; ++r) acc[r][v] = b;
+          }
+          const S* wr = packed + cb;
+          for (int c = 0; c < in_c; ++c) {
+            const S* xr = xp + c * plane() + Eigen::Index{y} * wp + x0;
+            for (int ki = 0; ki < k; ++ki, xr += wp)
+              for (int kj = 0; kj < k; ++kj, wr += out_c_pad) {
+                Packet wv[vectors];
+                for (int v = 0; v < vectors; ++v)
+                  wv[v] = Eigen::internal::ploadu<Packet>(wr + v * lanes);
+                for (int r = 0; r < R; ++r) {
+                  const Packet xb = pset1<Packet>(xr[kj + r]);
+                  for (int v = 0; v < vectors; ++v) acc[r][v] = pmadd(wv[v], xb, acc[r][v]);
+                }
+              }
+          }
+          for (int r = 0; r < R; ++r)
+            for (int v = 0; v < vectors; ++v)
+              Eigen::internal::pstore(tile + r * block + v * lanes, acc[r][v]);
+          const int valid = std::min(R, out_w - x0);
+          const int channels = std::min(block, out_c - cb);
+          for (int o = 0; o < channels; ++o) {
+            S* row = out + (cb + o) * area + Eigen::Index{y} * out_w + x0;
+            for (int r = 0; r < valid; ++r) row[r] = tile[r * block + o];
+          }
+        }
+  }
+
+  template <int K>
+  void weight_grad(const S* xp, const S* dyt, S* dwt) const {
+    // Two kernel rows at a time keep 2 * K * vectors accumulators in registers for K <= 5.
+    constexpr int rows = K <= 5 ? 2 : 1;
+    for (int cb = 0; cb < out_c_pad; cb += block)
+      for (int c = 0; c < in_c; ++c) {
+        int ki = 0;
+        for (; ki + rows <= K; ki += rows) weight_grad_rows<K, rows>(xp, dyt, dwt, cb, c, ki);
+        for (; ki < K; ++ki) weight_grad_rows<K, 1>(xp, dyt, dwt, cb, c, ki);
+      }
+  }
+
+  template <int K, int G>
+  void weight_grad_rows(const S* xp, const S* dyt, S* dwt, int cb, int c, int ki0) const {
+    using Eigen::internal::pmadd;
+    using Eigen::internal::pset1;
+    Packet acc[G][K][vectors];
+    for (int g = 0; g < G; ++g)
+      for (int j = 0; j < K; ++j)
+        for (int v = 0; v < vectors; ++v) acc[g][j][v] = pset1<Packet>(S(0));
+    for (int y = 0; y < out_h; ++y) {
+      const S* xr = xp + c * plane() + Eigen::Index{y + ki0} * wp;
+      const S* d = dyt + Eigen::Index{y} * out_w * out_c_pad + cb;
+      for (int x = 0; x < out_w; ++x, d += out_c_pad) {
+        Packet dv[vectors];
+        for (int v = 0; v < vectors; ++v) dv[v] = Eigen::internal::ploadu<Packet>(d + v * lanes);
+        for (int g = 0; g < G; ++g)
+          for (int j = 0; j < K; ++j) {
+            const Packet xb = pset1<Packet>(xr[g * wp + x + j]);
+            for (int v = 0; v < vectors; ++v) acc[g][j][v] = pmadd(dv[v], xb, acc[g][j][v]);
+          }
+      }
+    }
+    for (int g = 0; g < G; ++g)
+      for (int j = 0; j < K; ++j) {
+        S* dst = dwt + ((Eigen::Index{c} * K + ki0 + g) * K + j) * out_c_pad + cb;
+        for (int v = 0; v < vectors; ++v) {
+          S* p = dst + v * lanes;
+          Eigen::internal::pstoreu(
+              p, Eigen::internal::padd(Eigen::internal::ploadu<Packet>(p), acc[g][j][v]));
+        }
+      }
+  }
+};
+
+}  // namespace lookaround::nn::detail
