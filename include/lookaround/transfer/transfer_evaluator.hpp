@@ -1,0 +1,136 @@
+// The transfer harness: every test viewgrid explored from every start view by an agent (model B)
+// with any exploration policy while the task model (model A) sees the same glimpses and predicts;
+// scores per task, and pose estimation from the agent's own reconstruction.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "lookaround/transfer/pose_estimation.hpp"
+#include "lookaround/transfer/task_model.hpp"
+#include "lookaround/transfer/transfer_metrics.hpp"
+
+namespace lookaround::transfer {
+
+struct TransferOptions {
+  int episode_length = 4;         ///< T glimpses; model A's heads for T glimpses predict
+  std::size_t batch_size = 64;    ///< episodes per forward pass (speed only)
+  std::size_t max_viewgrids = 0;  ///< the first this many test viewgrids (0 = all)
+  /// Estimate the pose of every view of the true viewgrid from the agent's reconstruction
+  /// after the last glimpse (needs the agent's DECODE, the costly part).
+  bool pose = false;
+  bool memorize = true;    ///< paste seen views into the reconstruction (as the evaluation does)
+  std::uint64_t seed = 1;  ///< draws of sampling policies
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// Scores by name: each task's ("recognition" accuracy %, "surface_area" RMSE x 100, ...) and
+/// "pose_azimuth" / "pose_elevation" (mean absolute error, degrees) when pose was asked for.
+struct TransferScores {
+  std::map<std::string, double> scores;
+  std::size_t episodes = 0;
+  double at(const std::string& name) const {
+    const auto it = scores.find(name);
+    if (it == scores.end()) throw std::out_of_range("TransferScores: no score '" + name + "'");
+    return it->second;
+  }
+};
+
+/// A task's score from its predictions: accuracy (%) for classes, RMSE x 100 of the relative
+/// error for regressed values.
+inline double task_score(const TaskSpec& task, std::span<const float> predicted,
+                         std::span<const float> truth) {
+  return task.kind == TaskKind::classification ? accuracy_percent(predicted, truth)
+                                               : relative_rmse_x100(predicted, truth);
+}
+
+/// Runs the harness. `task` may be null (pose only); its heads for options.episode_length
+/// glimpses predict every task whose label the test split has. Leaves the models in evaluation
+/// mode.
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
+TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&& policy,
+                                 std::type_identity_t<TaskModel<G, A, S>>* task,
+                                 const DatasetSplit<G>& test,
+                                 const std::array<double, G::channels>& mean,
+                                 const TransferOptions& o = {}) {
+  using Env = LookAroundEnv<G, A, S>;
+  const int T = o.episode_length;
+  if (T < 1) throw std::invalid_argument("evaluate_transfer: episode_length must be >= 1");
+  if (o.batch_size < 1) throw std::invalid_argument("evaluate_transfer: batch_size must be >= 1");
+  if (!task && !o.pose) throw std::invalid_argument("evaluate_transfer: no task and no pose");
+  const std::size_t n = o.max_viewgrids ? std::min(o.max_viewgrids, test.size()) : test.size();
+  if (n == 0) throw std::invalid_argument("evaluate_transfer: no test viewgrids");
+  std::vector<std::size_t> tasks;  // the tasks the test split has labels for
+  if (task)
+    for (std::size_t k = 0; k < task->tasks().size(); ++k)
+      if (test.has_label(task->tasks()[k].label)) {
+        check_targets(task->tasks()[k], test.label(task->tasks()[k].label));
+        task->head(k, T);  // throws when model A has no head for T glimpses
+        tasks.push_back(k);
+      }
+  agent.set_training(false);
+  if (task) task->trunk().set_training(false);
+  Rng rng(o.seed);
+  model::LookAroundModel<G, A, S>* trunk = task ? &task->trunk() : &agent;
+  TransferEpisode<G, A, S> ep;
+  const std::size_t episodes = n * G::views;
+  std::vector<std::vector<float>> predicted(tasks.size()), truth(tasks.size());
+  PoseError pose_sum;
+  nn::Tensor<S> out, targets;
+  std::vector<std::size_t> items;
+  std::vector<GridPosition> starts;
+  for (std::size_t lo = 0; lo < episodes; lo += o.batch_size) {
+    const std::size_t hi = std::min(episodes, lo + o.batch_size);
+    items.clear();
+    starts.clear();
+    for (std::size_t k = lo; k < hi; ++k) {
+      const int s = static_cast<int>(k % G::views);
+      items.push_back(k / G::views);
+      starts.push_back({s / G::azimuths, s % G::azimuths});
+    }
+    const auto batch = preprocess<S>(test.viewgrids.select(items), mean);
+    Env env(batch);
+    env.reset(starts);
+    ep.run(agent, trunk, env, T, policy, rng, false, o.pose);
+    for (std::size_t j = 0; task && j < tasks.size(); ++j) {
+      const TaskSpec& spec = task->tasks()[tasks[j]];
+      task->outputs(tasks[j], T, ep.task_state(T - 1), out);
+      const auto p = task_predictions(spec, out);
+      predicted[j].insert(predicted[j].end(), p.begin(), p.end());
+      for (std::size_t i : items) truth[j].push_back(test.label(spec.label)[i]);
+    }
+    if (o.pose) {
+      auto& rec = ep.agent.back().prediction;
+      if (o.memorize) training::paste_seen_views(env, rec);
+      targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
+      env.targets(targets.data());
+      for (Eigen::Index b = 0; b < targets.rows(); ++b) {
+        const PoseError e = mean_pose_error<G>(rec.row(b).data(), targets.row(b).data());
+        if (!std::isfinite(e.azimuth_deg) || !std::isfinite(e.elevation_deg))
+          throw std::runtime_error("evaluate_transfer: a non-finite pose error");
+        pose_sum.azimuth_deg += e.azimuth_deg;
+        pose_sum.elevation_deg += e.elevation_deg;
+      }
+    }
+    if (o.progress) o.progress(hi, episodes);
+  }
+  TransferScores r;
+  r.episodes = episodes;
+  for (std::size_t j = 0; task && j < tasks.size(); ++j)
+    r.scores[task->tasks()[tasks[j]].name] =
+        task_score(task->tasks()[tasks[j]], predicted[j], truth[j]);
+  if (o.pose) {
+    r.scores["pose_azimuth"] = pose_sum.azimuth_deg / static_cast<double>(episodes);
+    r.scores["pose_elevation"] = pose_sum.elevation_deg / static_cast<double>(episodes);
+  }
+  return r;
+}
+
+}  // namespace lookaround::transfer
