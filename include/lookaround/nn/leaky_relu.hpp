@@ -1,6 +1,7 @@
 // LeakyReLU: y = x for x > 0, slope * x otherwise, PyTorch's nn.LeakyReLU(negative_slope).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -28,12 +29,31 @@ class LeakyReLU {
 
   /// Inference; y may be x itself.
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
-    y = (x.array() > S(0)).select(x.array(), x.array() * slope_).matrix();
+    y.resize(x.rows(), x.cols());
+    const S* in = x.data();
+    S* out = y.data();
+    const S slope = slope_;
+    for (Eigen::Index k = 0, n = x.size(); k < n; ++k)
+      out[k] = in[k] > S(0) ? in[k] : in[k] * slope;
   }
-  /// Training: as above, keeping the input for backward.
+  /// Training: as above, keeping the input for backward. One pass writes both, since at
+  /// DECODE's 96x32x32 output this layer is bound by memory traffic.
   void forward(const Tensor<S>& x, Tensor<S>& y, Cache& cache) const {
-    cache.x = x;
-    forward(cache.x, y);
+    cache.x.resize(x.rows(), x.cols());
+    y.resize(x.rows(), x.cols());
+    const S* in = x.data();
+    S* kept = cache.x.data();
+    S* out = y.data();
+    const S slope = slope_;
+    if (in == out) {  // y is x: keep the input before overwriting it
+      std::copy(in, in + x.size(), kept);
+      in = kept;
+    }
+    for (Eigen::Index k = 0, n = x.size(); k < n; ++k) {
+      const S v = in[k];
+      kept[k] = v;
+      out[k] = v > S(0) ? v : v * slope;
+    }
   }
   /// Writes dL/dx when dx is not null (no parameters); dx may be dy itself.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) const {
@@ -41,7 +61,13 @@ class LeakyReLU {
       throw std::invalid_argument(
           name_ + ": gradient is " + std::to_string(dy.rows()) + "x" + std::to_string(dy.cols()) +
           ", input was " + std::to_string(cache.x.rows()) + "x" + std::to_string(cache.x.cols()));
-    if (dx) *dx = (cache.x.array() > S(0)).select(dy.array(), dy.array() * slope_).matrix();
+    if (!dx) return;
+    dx->resize(dy.rows(), dy.cols());
+    const S* g = dy.data();
+    const S* in = cache.x.data();
+    S* out = dx->data();
+    const S slope = slope_;
+    for (Eigen::Index k = 0, n = dy.size(); k < n; ++k) out[k] = in[k] > S(0) ? g[k] : g[k] * slope;
   }
 
   ParameterList<S> parameters() { return {}; }

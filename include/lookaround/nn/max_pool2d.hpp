@@ -57,16 +57,19 @@ class MaxPool2d {
                                   std::to_string(cache.batch) + "x" +
                                   std::to_string(out_features()));
     if (!dx) return;
-    dx->setZero(cache.batch, in_features());
+    dx->resize(cache.batch, in_features());
     const Eigen::Index in_area = Eigen::Index{in_h_} * in_w_,
                        out_area = Eigen::Index{out_h_} * out_w_;
     parallel_for(0, cache.batch, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      // Each chunk zeroes its own samples: one pass over memory it is about to touch anyway.
+      std::fill(dx->data() + lo * in_features(), dx->data() + hi * in_features(), S(0));
       for (std::ptrdiff_t b = lo; b < hi; ++b)
         for (int c = 0; c < channels_; ++c) {
           const Eigen::Index o = b * out_features() + c * out_area;
+          const std::int32_t* at = cache.argmax.data() + o;
+          const S* g = dy.data() + o;
           S* d = dx->data() + b * in_features() + c * in_area;
-          for (Eigen::Index p = 0; p < out_area; ++p)
-            d[cache.argmax[static_cast<std::size_t>(o + p)]] += dy.data()[o + p];
+          for (Eigen::Index p = 0; p < out_area; ++p) d[at[p]] += g[p];
         }
     });
   }
@@ -87,36 +90,57 @@ class MaxPool2d {
     y.resize(x.rows(), out_features());
     const Eigen::Index in_area = Eigen::Index{in_h_} * in_w_,
                        out_area = Eigen::Index{out_h_} * out_w_;
-    parallel_for(0, x.rows(), [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
-      for (std::ptrdiff_t b = lo; b < hi; ++b)
-        for (int c = 0; c < channels_; ++c) {
-          const S* in = x.data() + b * in_features() + c * in_area;
-          const Eigen::Index o = b * out_features() + c * out_area;
-          S* out = y.data() + o;
-          std::int32_t* at = argmax ? argmax + o : nullptr;
-          // Window positions outermost, outputs of a row innermost: every output still sees its
-          // window in row-major order (so ties resolve as in PyTorch), while the independent
-          // outputs of a row overlap instead of forming one long dependency chain.
-          for (int oy = 0; oy < out_h_; ++oy) {
-            S* best = out + oy * out_w_;
-            std::int32_t* best_at = at ? at + oy * out_w_ : nullptr;
-            for (int ox = 0; ox < out_w_; ++ox) best[ox] = -std::numeric_limits<S>::infinity();
-            if (best_at)
-              for (int ox = 0; ox < out_w_; ++ox) best_at[ox] = oy * stride_ * in_w_ + ox * stride_;
-            for (int i = oy * stride_; i < oy * stride_ + kernel_; ++i)
-              for (int j = 0; j < kernel_; ++j) {
-                const S* row = in + i * in_w_ + j;
-                for (int ox = 0; ox < out_w_; ++ox) {
-                  const S v = row[ox * stride_];
-                  // PyTorch's rule: the first maximum wins, NaN wins.
-                  const bool take = v > best[ox] || v != v;
-                  best[ox] = take ? v : best[ox];
-                  if (best_at) best_at[ox] = take ? i * in_w_ + ox * stride_ + j : best_at[ox];
-                }
-              }
+    const int in_w = in_w_, stride = stride_, phase_w = (in_w + stride - 1) / stride;
+    parallel_for(0, x.rows() * channels_, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      // The plane's columns split by phase (column mod stride), so that the inputs a window
+      // tap sees across a row of outputs are contiguous and the loop over outputs vectorises.
+      thread_local std::vector<S> phases;
+      phases.resize(static_cast<std::size_t>(stride_) * in_h_ * phase_w);
+      for (std::ptrdiff_t bc = lo; bc < hi; ++bc) {
+        const S* in = x.data() + bc * in_area;
+        for (int r = 0; r < stride_; ++r)
+          for (int i = 0; i < in_h_; ++i) {
+            S* dst = phases.data() + (static_cast<std::size_t>(r) * in_h_ + i) * phase_w;
+            const S* src = in + i * in_w_ + r;
+            for (int q = 0, n = (in_w - r + stride - 1) / stride; q < n; ++q)
+              dst[q] = src[q * stride];
           }
+        S* out = y.data() + bc * out_area;
+        std::int32_t* at = argmax ? argmax + bc * out_area : nullptr;
+        for (int oy = 0; oy < out_h_; ++oy) {
+          S* best = out + oy * out_w_;
+          std::int32_t* best_at = at ? at + oy * out_w_ : nullptr;
+          for (int ox = 0; ox < out_w_; ++ox) best[ox] = -std::numeric_limits<S>::infinity();
+          if (best_at)
+            for (int ox = 0; ox < out_w_; ++ox) best_at[ox] = oy * stride_ * in_w_ + ox * stride_;
+          // Window taps in row-major order, so ties resolve as in PyTorch.
+          for (int i = oy * stride_; i < oy * stride_ + kernel_; ++i)
+            for (int j = 0; j < kernel_; ++j) {
+              const S* v = phases.data() +
+                           (static_cast<std::size_t>(j % stride_) * in_h_ + i) * phase_w +
+                           j / stride_;
+              if (best_at)
+                take_max<true>(v, best, best_at, i * in_w_ + j);
+              else
+                take_max<false>(v, best, nullptr, 0);
+            }
         }
+      }
     });
+  }
+  /// best[ox] = v[ox] where v[ox] > best[ox] or is NaN (PyTorch's rule: the first maximum
+  /// wins, NaN wins), recording the input position first + ox * stride.
+  template <bool Track>
+  void take_max(const S* v, S* best, std::int32_t* best_at, int first) const {
+    // Locals, not members: a store through best_at could otherwise alias them, and the loop
+    // would not vectorise.
+    const int n = out_w_, stride = stride_;
+    for (int ox = 0; ox < n; ++ox) {
+      const S value = v[ox];
+      const bool take = (value > best[ox]) | (value != value);
+      best[ox] = take ? value : best[ox];
+      if constexpr (Track) best_at[ox] = take ? first + ox * stride : best_at[ox];
+    }
   }
 
   std::string name_;
