@@ -1,12 +1,15 @@
-// The paper's main experiment as one function over any geometry: pretrain the one-view model,
-// train rnd-actions and lookaround from it, evaluate every baseline on the test split from every
-// start view, and write the run folder (table, JSON, CSV, plots, episode pictures, checkpoints).
+// The paper's main experiment over any geometry: pretrain the one-view model, train rnd-actions,
+// lookaround and lookaround+spl (both sidekicks) from it, evaluate every baseline on the test split
+// from every start view, and write the run folder (tables, JSON, CSV, plots, pictures,
+// checkpoints).
 #pragma once
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <lookaround/evaluation/convergence_plot.hpp>
 #include <lookaround/evaluation/episode_picture.hpp>
 #include <lookaround/evaluation/error_plot.hpp>
 #include <lookaround/evaluation/evaluator.hpp>
@@ -16,7 +19,12 @@
 #include <lookaround/policies/learned_policy.hpp>
 #include <lookaround/policies/peek_saliency_policy.hpp>
 #include <lookaround/policies/random_policy.hpp>
+#include <lookaround/sidekicks/demonstration_sidekick.hpp>
+#include <lookaround/sidekicks/one_view_cache.hpp>
+#include <lookaround/sidekicks/reward_sidekick.hpp>
+#include <lookaround/sidekicks/sidekick_pictures.hpp>
 #include <lookaround/training/trainer.hpp>
+#include <optional>
 #include <string>
 
 namespace lookaround::examples {
@@ -31,7 +39,9 @@ struct ExperimentSettings {
   int one_view_epochs = 12;
   int rnd_epochs = 5;
   int lookaround_epochs = 5;
-  int warmup_epochs = 1;  ///< random-motion epochs before the learned policy acts
+  /// The first this many rnd-actions epochs are shared: lookaround and lookaround+spl branch off
+  /// the rnd-actions run after them (a random-motion curriculum, computed once).
+  int warmup_epochs = 1;
   double one_view_lr = 1e-3;
   double lr = 1e-4;         ///< phase 2 (published 1e-4)
   double policy_lr = 1e-3;  ///< ACT and critic in phase 2
@@ -45,7 +55,22 @@ struct ExperimentSettings {
   bool greedy = true;  ///< lookaround acts greedily at test time
   std::size_t max_test_items = 0;
   int episode_pictures = 4;
+  bool sidekicks = true;  ///< also train lookaround+spl with each sidekick
+  sidekicks::RewardSidekickOptions reward_sidekick;
+  sidekicks::DemonstrationOptions demonstration = default_demonstration();
+
+  static sidekicks::DemonstrationOptions default_demonstration() {
+    sidekicks::DemonstrationOptions d;
+    // Per-target normalisation (the published script's) spreads coverage over every view; the
+    // all-pairs one lets a few near-perfect sky views dominate.
+    d.normalization = sidekicks::CoverageNormalization::per_target;
+    return d;
+  }
 };
+
+/// Names of the learned methods' rows.
+inline const std::string spl_reward = "lookaround+spl-reward";
+inline const std::string spl_demo = "lookaround+spl-demo";
 
 /// Wall-clock seconds of a callable.
 template <class F>
@@ -75,31 +100,96 @@ class Experiment {
     load_best(one_view_, t.best_checkpoint());
   }
 
-  /// Phase 2 with random motions: the rnd-actions model (also the heuristics' model).
+  /// Phase 2 with random motions: the rnd-actions model (also the heuristics' model). Its state
+  /// after warmup_epochs epochs is the branch point of the learned methods.
   void train_rnd_actions(const Dataset<G>& data) {
     rnd_ = one_view_;
     auto o = base_options("rnd_actions");
-    o.epochs = s_.rnd_epochs;
-    training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
-    seconds_["rnd-actions"] = timed([&] { t.fit(data); });
-    load_best(rnd_, t.best_checkpoint());
+    seconds_["rnd-actions"] = timed([&] {
+      o.epochs = std::min(s_.warmup_epochs, s_.rnd_epochs);
+      if (o.epochs > 0) {
+        training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
+        t.fit(data);
+        branch_ = s_.out / "branch.ckpt";
+        branch_epochs_ = o.epochs;
+        fs::copy_file(t.last_checkpoint(), branch_, fs::copy_options::overwrite_existing);
+        rnd_curve_ = val_curve(t.history());
+      }
+      o.epochs = s_.rnd_epochs;
+      training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
+      if (!branch_.empty()) t.resume(branch_);
+      t.fit(data);
+      for (std::size_t k = rnd_curve_.size(); k < t.history().size(); ++k)
+        rnd_curve_.push_back(1000 * t.history()[k].val_error);
+      load_best(rnd_, t.best_checkpoint());
+    });
+    curves_.push_back({"rnd-actions", rnd_curve_});
   }
 
   /// Phase 2 with the learned policy: lookaround.
   void train_lookaround(const Dataset<G>& data) {
-    lookaround_ = one_view_;
-    auto o = base_options("lookaround");
-    o.epochs = s_.lookaround_epochs;
-    o.random_warmup_epochs = s_.warmup_epochs;
-    o.policy_lr = s_.policy_lr;
-    o.loss.reward_scale = s_.reward_scale;
-    o.loss.entropy_coeff = s_.entropy_coeff;
-    o.loss.normalize_advantage = s_.normalize_advantage;
-    o.start_elevations = s_.start_elevations;
-    training::Trainer<G, A, float, policies::LearnedPolicy> t(lookaround_, o);
-    seconds_["lookaround"] = timed([&] { t.fit(data); });
-    load_best(lookaround_, t.best_checkpoint());
+    train_learned(data, "lookaround", lookaround_, training::NoRewardShaping{},
+                  training::NoImitation{});
   }
+
+  /// lookaround+spl: the same training with the reward sidekick, then with the demonstration
+  /// sidekick, both built from the one-view model's tables of the training split (cached in the
+  /// run folder), plus the paper's Fig. S1 pictures of the first training viewgrid.
+  void train_sidekicks(const Dataset<G>& data) {
+    const auto& train = data.train.viewgrids;
+    sidekicks::OneViewOptions vo;
+    vo.progress = s_.progress;
+    sidekicks::OneViewTables<G> tables;
+    seconds_["one-view tables"] = timed([&] {
+      tables = sidekicks::load_or_compute_one_view_tables(one_view_, s_.out / s_.name, "train",
+                                                          train, data.mean(), vo);
+    });
+    const auto scores = sidekicks::view_scores(tables.grid_errors(0, true));
+    const auto kept =
+        sidekicks::suppress_non_maxima(scores, G::elevations, G::azimuths,
+                                       s_.reward_sidekick.neighbourhood, s_.reward_sidekick.keep);
+    write_png(s_.out / "sidekick_reward_map.png",
+              sidekicks::reward_figure<G>(train, 0, scores, kept));
+    write_png(s_.out / "sidekick_coverage.png",
+              sidekicks::coverage_figure<G>(tables.coverage(0, s_.demonstration.normalization)));
+
+    spl_reward_.emplace(one_view_);
+    train_learned(data, spl_reward, *spl_reward_,
+                  sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),
+                  training::NoImitation{});
+    auto d = s_.demonstration;
+    d.episode_length = s_.episode_length;
+    // t_sup falls from T - 1 to 0 within the run (the paper: by one every 50 of its epochs).
+    const int own = std::max(1, s_.lookaround_epochs - branch_epochs_);
+    d.drop_every = std::max(1, own / s_.episode_length);
+    d.initial_supervised_steps = s_.episode_length - 1 + branch_epochs_ / d.drop_every;
+    spl_demo_.emplace(one_view_);
+    train_learned(data, spl_demo, *spl_demo_, training::NoRewardShaping{},
+                  sidekicks::DemonstrationSidekick<G, A>::from_tables(tables, d));
+  }
+
+  /// Fig. S3: validation error per epoch of every phase-2 method (convergence.png), and for each
+  /// sidekick the first epoch at which it reached lookaround's final validation error.
+  void write_convergence() const {
+    if (curves_.empty()) return;
+    evaluation::write_convergence_plot(s_.out / "convergence.png", curves_);
+    std::ofstream csv(s_.out / "convergence.csv");
+    csv << "method,epoch,val_error_x1000\n";
+    for (const auto& c : curves_)
+      for (std::size_t k = 0; k < c.values.size(); ++k)
+        csv << c.name << ',' << k + 1 << ',' << c.values[k] << '\n';
+  }
+  /// Epoch (1-based, the shared random-motion epochs included) at which `name` first reached
+  /// lookaround's final validation error, 0 if it never did; -1 if either was not trained.
+  int epochs_to_lookaround(const std::string& name) const {
+    const auto* a = curve("lookaround");
+    const auto* b = curve(name);
+    if (!a || !b || a->empty()) return -1;
+    return evaluation::first_epoch_at_or_below(*b, a->back());
+  }
+  const std::vector<evaluation::Curve>& curves() const { return curves_; }
+  /// Epochs of the learned methods, the shared random-motion epochs included.
+  int learned_epochs() const { return std::max(s_.lookaround_epochs, branch_epochs_ + 1); }
 
   /// Every method on the test viewgrids from every start view: the paper's table, written to
   /// results.json, results.csv, error_vs_glimpse.png and episode_*.png in the run folder.
@@ -131,6 +221,10 @@ class Experiment {
     policies::LearnedPolicy learned;
     learned.greedy = s_.greedy;
     run("lookaround", [&] { return evaluation::evaluate(lookaround_, test, mean, learned, eo); });
+    if (spl_reward_)
+      run(spl_reward, [&] { return evaluation::evaluate(*spl_reward_, test, mean, learned, eo); });
+    if (spl_demo_)
+      run(spl_demo, [&] { return evaluation::evaluate(*spl_demo_, test, mean, learned, eo); });
 
     evaluation::print_table(std::cout, r);
     evaluation::write_json(s_.out / "results.json", r);
@@ -153,6 +247,9 @@ class Experiment {
   Model& one_view() { return one_view_; }
   Model& rnd_actions() { return rnd_; }
   Model& lookaround() { return lookaround_; }
+  /// The lookaround+spl models, null until train_sidekicks() ran.
+  Model* spl_reward_model() { return spl_reward_ ? &*spl_reward_ : nullptr; }
+  Model* spl_demo_model() { return spl_demo_ ? &*spl_demo_ : nullptr; }
   const std::map<std::string, double>& seconds() const { return seconds_; }
   const ExperimentSettings& settings() const { return s_; }
 
@@ -177,8 +274,57 @@ class Experiment {
     training::restore_tensors(m.buffers(), c);
   }
 
+  /// Trains `model` with the learned policy and the given hooks from the branch point (the
+  /// rnd-actions state after the shared warm-up) up to lookaround_epochs in all.
+  template <class Reward, class Imitate>
+  void train_learned(const Dataset<G>& data, const std::string& name, Model& model, Reward reward,
+                     Imitate imitate) {
+    model = one_view_;
+    std::string label = name;
+    for (char& ch : label)
+      if (ch == '+' || ch == '-') ch = '_';
+    auto o = base_options(label);
+    o.epochs = learned_epochs();  // one past the branch at least
+    o.policy_lr = s_.policy_lr;
+    o.loss.reward_scale = s_.reward_scale;
+    o.loss.entropy_coeff = s_.entropy_coeff;
+    o.loss.normalize_advantage = s_.normalize_advantage;
+    o.start_elevations = s_.start_elevations;
+    o.greedy_validation = s_.greedy;  // choose the best epoch the way the test acts
+    std::vector<double> c;
+    seconds_[name] = timed([&] {
+      training::Trainer<G, A, float, policies::LearnedPolicy, Reward, Imitate> t(
+          model, o, {}, std::move(reward), std::move(imitate));
+      if (!branch_.empty()) {
+        t.resume(branch_);
+        t.reset_best();
+        c.assign(rnd_curve_.begin(),
+                 rnd_curve_.begin() + std::min<std::ptrdiff_t>(t.epochs_done(), rnd_curve_.size()));
+      }
+      t.fit(data);
+      for (const auto& r : t.history()) c.push_back(1000 * r.val_error);
+      load_best(model, t.best_checkpoint());
+    });
+    curves_.push_back({name, c});
+  }
+  static std::vector<double> val_curve(const std::vector<training::EpochRecord>& h) {
+    std::vector<double> v;
+    for (const auto& r : h) v.push_back(1000 * r.val_error);
+    return v;
+  }
+  const std::vector<double>* curve(const std::string& name) const {
+    for (const auto& c : curves_)
+      if (c.name == name) return &c.values;
+    return nullptr;
+  }
+
   ExperimentSettings s_;
   Model one_view_, rnd_, lookaround_;
+  std::optional<Model> spl_reward_, spl_demo_;
+  fs::path branch_;  ///< the rnd-actions checkpoint the learned methods start from
+  int branch_epochs_ = 0;
+  std::vector<double> rnd_curve_;
+  std::vector<evaluation::Curve> curves_;
   std::map<std::string, double> seconds_;
 };
 

@@ -63,7 +63,13 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
            "lookaround epochs of random motion before the policy acts");
   cli.flag("policy-lr", std::to_string(defaults.policy_lr), "learning rate of ACT and the critic");
   cli.flag("reward-scale", std::to_string(defaults.reward_scale), "scale of the -error reward");
+  cli.flag("lr", std::to_string(defaults.lr), "phase-2 learning rate (published 1e-4)");
+  cli.flag("entropy-coeff", std::to_string(defaults.entropy_coeff), "entropy bonus weight");
+  cli.flag("normalize-advantage", defaults.normalize_advantage ? "1" : "0",
+           "divide advantages by their batch standard deviation", true);
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);
+  cli.flag("no-sidekicks", "0", "skip lookaround+spl (the reward and demonstration sidekicks)",
+           true);
   cli.flag("threads", "2", "worker threads");
   cli.flag("quiet", "0", "no progress output", true);
   try {
@@ -87,8 +93,12 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.warmup_epochs = static_cast<int>(cli.integer("warmup-epochs"));
     s.policy_lr = cli.real("policy-lr");
     s.reward_scale = cli.real("reward-scale");
+    s.lr = cli.real("lr");
+    s.entropy_coeff = cli.real("entropy-coeff");
+    s.normalize_advantage = cli.on("normalize-advantage");
     s.greedy = !cli.on("sampled");
     s.progress = !cli.on("quiet");
+    s.sidekicks = !cli.on("no-sidekicks");
     if (q) s.episode_pictures = 2;
 
     const std::size_t train =
@@ -118,8 +128,18 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     ex.train_one_view(data.train);
     ex.train_rnd_actions(data.train);
     ex.train_lookaround(data.train);
-    double eval_seconds = 0;
-    eval_seconds = timed([&] { ex.evaluate_all(data.test, data.train.mean()); });
+    if (s.sidekicks) ex.train_sidekicks(data.train);
+    ex.write_convergence();
+    const double eval_seconds = timed([&] { ex.evaluate_all(data.test, data.train.mean()); });
+    if (s.sidekicks) {
+      std::printf("\nepochs to reach lookaround's final validation error (of %d):",
+                  ex.learned_epochs());
+      for (const std::string& m : {spl_reward, spl_demo}) {
+        const int e = ex.epochs_to_lookaround(m);
+        std::printf(" %s %s", m.c_str(), e > 0 ? std::to_string(e).c_str() : "never");
+      }
+      std::printf("\n");
+    }
     std::printf("\nwall time: data %.0f s", data_seconds);
     for (const auto& [stage, sec] : ex.seconds()) std::printf(", %s %.0f s", stage.c_str(), sec);
     std::printf(", evaluation %.0f s\nrun folder: %s\n", eval_seconds, s.out.string().c_str());

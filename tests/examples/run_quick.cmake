@@ -5,13 +5,16 @@ execute_process(COMMAND ${PROGRAM} --quick --quiet --out ${OUT} RESULT_VARIABLE 
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${PROGRAM} --quick failed (${rc}):\n${stdout}\n${stderr}")
 endif()
-foreach(method one-view rnd-actions large-action peek-saliency horizon-sweep lookaround)
+foreach(method one-view rnd-actions large-action peek-saliency horizon-sweep lookaround
+               lookaround\\+spl-reward lookaround\\+spl-demo)
   if(NOT stdout MATCHES "\\| ${method} \\| [0-9]")
     message(FATAL_ERROR "the results table has no row for ${method}:\n${stdout}")
   endif()
 endforeach()
 foreach(f results.json results.csv error_vs_glimpse.png episode_0.png one_view.csv
-          rnd_actions.csv lookaround.csv lookaround_best.ckpt)
+          rnd_actions.csv lookaround.csv lookaround_best.ckpt convergence.png convergence.csv
+          lookaround_spl_reward.csv lookaround_spl_demo.csv sidekick_reward_map.png
+          sidekick_coverage.png)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "the run folder lacks ${f}")
   endif()

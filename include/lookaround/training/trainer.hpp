@@ -7,6 +7,7 @@
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <string>
@@ -214,6 +215,13 @@ class Trainer {
     iterations_ = std::stol(ck.value("iterations"));
     best_val_ = std::stod(ck.value("best_val_error"));
     best_epoch_ = std::stoi(ck.value("best_epoch"));
+  }
+
+  /// Starts a fresh choice of the best checkpoint: after resuming from another run's
+  /// checkpoint (a branch), that run's best must not stand in for this one's.
+  void reset_best() {
+    best_val_ = std::numeric_limits<double>::infinity();
+    best_epoch_ = 0;
   }
 
   std::filesystem::path last_checkpoint() const { return o_.run_dir / (o_.label + "_last.ckpt"); }
