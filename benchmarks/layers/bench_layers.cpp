@@ -36,6 +36,11 @@ void run_layer(benchmark::State& state, Layer& layer, Eigen::Index in, Eigen::In
   const auto dy = filled(batch, out, rng);
   nn::Tensor<float> y, dx;
   typename Layer::Cache cache;
+  // One untimed pass first: it sizes y, dx and the cache, which then persist as in training.
+  // Otherwise a run of few iterations (large layers) mostly times the page faults of first
+  // touching tens of MB, which cost ~20 us each on this virtual machine.
+  layer.forward(x, y, cache);
+  layer.backward(dy, &dx, cache);
   for (auto _ : state) {
     layer.forward(x, y, cache);
     layer.backward(dy, &dx, cache);
@@ -113,6 +118,8 @@ void lstm_step(benchmark::State& state, int in, int hidden) {
   nn::LSTM<float>::State next;
   nn::LSTM<float>::StepCache cache;
   nn::Tensor<float> dx, dh_prev, dc_prev;
+  layer.forward_step(x, prev, next, cache);  // untimed, sizes the buffers (see run_layer)
+  layer.backward_step(dh, none, cache, &dx, dh_prev, dc_prev);
   for (auto _ : state) {
     layer.forward_step(x, prev, next, cache);
     layer.backward_step(dh, none, cache, &dx, dh_prev, dc_prev);
