@@ -197,6 +197,39 @@ TEST_CASE("Conv2d: thread counts agree, gradients accumulate, frozen and null dx
   CHECK(layer.parameters()[1]->name == "c.bias");
 }
 
+TEST_CASE("Conv2d direct kernels: bit-identical for any thread count, frozen weight",
+          "[nn][conv2d]") {
+  // Enough channels for direct_conv.hpp; gradients are summed per fixed item of samples, so
+  // not even the thread count changes the result.
+  Rng rng(6);
+  nn::Conv2d<float> layer(32, 32, 5, 1, 2, 9, 9, "c");
+  layer.reset_parameters(nn::Init::pytorch, rng);
+  nn::Tensor<float> x(11, layer.in_features()), r(11, layer.out_features());
+  for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = static_cast<float>(normal01(rng));
+  for (Eigen::Index k = 0; k < r.size(); ++k) r.data()[k] = static_cast<float>(normal01(rng));
+  nn::Tensor<float> y1, y2, dx1, dx2;
+  nn::Conv2d<float>::Cache cache;
+  const int saved = thread_count();
+  set_thread_count(1);
+  layer.forward(x, y1, cache);
+  layer.backward(r, &dx1, cache);
+  const nn::Tensor<float> g1 = layer.weight().grad, b1 = layer.bias().grad;
+  set_thread_count(2);
+  layer.weight().zero_grad();
+  layer.bias().zero_grad();
+  layer.forward(x, y2, cache);
+  layer.backward(r, &dx2, cache);
+  set_thread_count(saved);
+  CHECK(y1 == y2);
+  CHECK(dx1 == dx2);
+  CHECK(g1 == layer.weight().grad);
+  CHECK(b1 == layer.bias().grad);
+  layer.weight().frozen = true;
+  layer.backward(r, nullptr, cache);
+  CHECK(g1 == layer.weight().grad);
+  CHECK((layer.bias().grad - 2 * b1).cwiseAbs().maxCoeff() < 1e-4);
+}
+
 TEST_CASE("Conv2d rejects bad shapes with clear errors", "[nn][conv2d]") {
   nn::Conv2d<float> layer(3, 8, 5, 1, 2, 32, 32, "sense.conv1");
   nn::Tensor<float> y;

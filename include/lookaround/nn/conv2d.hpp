@@ -156,42 +156,40 @@ class Conv2d {
     S* bias = detail::direct_scratch<S>(1, fwd_.out_c_pad);
     std::fill(bias, bias + fwd_.out_c_pad, S(0));
     std::copy(bias_.value.data(), bias_.value.data() + out_channels_, bias);
-    parallel_for(0, x.rows(), [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+    detail::for_each_item(static_cast<int>(x.rows()), [&](int b) {
       S* xp = detail::direct_scratch<S>(2, fwd_.padded_size());
-      for (std::ptrdiff_t b = lo; b < hi; ++b) {
-        fwd_.pad_image(x.data() + b * in_stride, xp);
-        fwd_.run(xp, packed, bias, y.data() + b * out_stride);
-      }
+      fwd_.pad_image(x.data() + b * in_stride, xp);
+      fwd_.run(xp, packed, bias, y.data() + b * out_stride);
     });
   }
   void backward_direct(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
     const Eigen::Index batch = cache.x.rows(), n_pix = geom_.cols(), taps = geom_.rows();
     const Eigen::Index co = out_channels_, in_stride = in_features(), out_stride = out_features();
+    const Eigen::Index pad_c = fwd_.out_c_pad, packed = fwd_.packed_size();
     const bool need_w = !weight_.frozen, need_b = !bias_.frozen;
     if (dx) dx->resize(batch, in_stride);
-    const int parts = thread_count();
-    const Eigen::Index np = weight_.size() + bias_.size();
-    S* partials = detail::zeroed_partials<S>(parts, np);
     S* flipped = nullptr;
     if (dx) {
       flipped = detail::direct_scratch<S>(0, bwd_.packed_size());
       bwd_.pack_flipped(weight_.value.data(), flipped);
     }
-    parallel_for(0, batch, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int k) {
-      const Eigen::Index pad_c = fwd_.out_c_pad;
-      S* dwt = nullptr;
-      if (need_w) {
-        dwt = detail::direct_scratch<S>(3, fwd_.packed_size());
-        std::fill(dwt, dwt + fwd_.packed_size(), S(0));
-      }
-      for (std::ptrdiff_t b = lo; b < hi; ++b) {
+    // Gradients are summed per item of consecutive samples, whichever thread runs it, and the
+    // items added in order: results do not depend on the thread count at all.
+    const int items = static_cast<int>(std::min<Eigen::Index>(batch, max_items));
+    S* dwt = need_w ? detail::direct_scratch<S>(3, items * packed) : nullptr;
+    S* db = need_b ? detail::direct_scratch<S>(1, items * co) : nullptr;
+    if (dwt) std::fill(dwt, dwt + items * packed, S(0));
+    if (db) std::fill(db, db + items * co, S(0));
+    detail::for_each_item(items, [&](int item) {
+      const Eigen::Index lo = batch * item / items, hi = batch * (item + 1) / items;
+      for (Eigen::Index b = lo; b < hi; ++b) {
         const S* g = dy.data() + b * out_stride;
         if (need_w) {
           S* xp = detail::direct_scratch<S>(2, fwd_.padded_size());
           S* dyt = detail::direct_scratch<S>(4, n_pix * pad_c);
           fwd_.pad_image(cache.x.data() + b * in_stride, xp);
           fwd_.to_channels_last(g, dyt);
-          fwd_.accumulate_weight_grad(xp, dyt, dwt);
+          fwd_.accumulate_weight_grad(xp, dyt, dwt + item * packed);
         }
         if (dx) {
           S* gp = detail::direct_scratch<S>(5, bwd_.padded_size());
@@ -199,16 +197,24 @@ class Conv2d {
           bwd_.run(gp, flipped, nullptr, dx->data() + b * in_stride);
         }
       }
-      S* part = partials + k * np;
-      if (need_w)
-        for (Eigen::Index o = 0; o < co; ++o)
-          for (Eigen::Index t = 0; t < taps; ++t) part[o * taps + t] += dwt[t * pad_c + o];
       if (need_b)
         detail::channel_sums(dy.data() + lo * out_stride, out_stride, static_cast<int>(hi - lo), co,
-                             n_pix, part + weight_.size());
+                             n_pix, db + item * co);
     });
-    detail::reduce_partials(partials, parts, weight_, bias_);
+    using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+    for (int item = 1; item < items; ++item) {
+      if (dwt) Eigen::Map<Vec>(dwt, packed) += Eigen::Map<const Vec>(dwt + item * packed, packed);
+      if (db) Eigen::Map<Vec>(db, co) += Eigen::Map<const Vec>(db + item * co, co);
+    }
+    if (dwt)
+      for (Eigen::Index o = 0; o < co; ++o)
+        for (Eigen::Index t = 0; t < taps; ++t) weight_.grad(o, t) += dwt[t * pad_c + o];
+    if (db)
+      for (Eigen::Index o = 0; o < co; ++o) bias_.grad(0, o) += db[o];
   }
+  // Items of the backward pass: enough for one stalled thread to cost little, few enough that
+  // their partial gradients stay cache-sized.
+  static constexpr Eigen::Index max_items = 8;
 
   static ConvGeometry make_geometry(int in_channels, int out_channels, int kernel, int stride,
                                     int padding, int in_height, int in_width,

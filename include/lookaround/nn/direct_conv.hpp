@@ -4,8 +4,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <vector>
+
+#include "lookaround/core/parallel.hpp"
 
 namespace lookaround::nn::detail {
 
@@ -16,6 +19,17 @@ S* direct_scratch(int slot, Eigen::Index n) {
   auto& b = buffers[slot];
   if (b.size() < static_cast<std::size_t>(n)) b.resize(static_cast<std::size_t>(n));
   return b.data();
+}
+
+/// Runs body(item) for item = 0 .. items-1 on the worker threads, each taking the next item
+/// when it is free: on a shared machine one descheduled thread then delays the pass by one item,
+/// not by half the batch. Results must not depend on which thread ran an item.
+template <class Body>
+void for_each_item(int items, Body&& body) {
+  std::atomic<int> next{0};
+  parallel_for(0, thread_count(), [&](std::ptrdiff_t, std::ptrdiff_t, int) {
+    for (int item = next++; item < items; item = next++) body(item);
+  });
 }
 
 /// A stride-1 convolution of an in_c x h x w image with zero padding `pad` and a k x k kernel
