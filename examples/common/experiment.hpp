@@ -48,6 +48,7 @@ struct ExperimentSettings {
   double reward_scale = 1.0;
   double entropy_coeff = 1e-4;
   bool normalize_advantage = false;
+  training::RewardSignal reward_signal = training::RewardSignal::final_error;
   std::vector<int> start_elevations;  ///< training starts (empty: all views)
   std::size_t max_val_items = 0;
   std::uint64_t seed = 1;
@@ -289,6 +290,7 @@ class Experiment {
     o.loss.reward_scale = s_.reward_scale;
     o.loss.entropy_coeff = s_.entropy_coeff;
     o.loss.normalize_advantage = s_.normalize_advantage;
+    o.loss.reward = s_.reward_signal;
     o.start_elevations = s_.start_elevations;
     o.greedy_validation = s_.greedy;  // choose the best epoch the way the test acts
     std::vector<double> c;

@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "experiment.hpp"
+#include "transfer_experiment.hpp"
 
 namespace lookaround::examples {
 
@@ -22,6 +23,8 @@ struct ExampleData {
   Dataset<G> train;                     ///< train and val splits are used
   ViewgridBatch<G, std::uint8_t> test;  ///< the test viewgrids
   std::string test_description;
+  /// Labelled data of the transfer tasks, made on demand (argument: --quick); unset: `train`.
+  std::function<Dataset<G>(bool)> transfer;
 };
 
 template <ViewgridGeometry G>
@@ -63,6 +66,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
            "lookaround epochs of random motion before the policy acts");
   cli.flag("policy-lr", std::to_string(defaults.policy_lr), "learning rate of ACT and the critic");
   cli.flag("reward-scale", std::to_string(defaults.reward_scale), "scale of the -error reward");
+  cli.flag("reward",
+           defaults.reward_signal == training::RewardSignal::final_error ? "final" : "reduction",
+           "what the policy is rewarded for: final (-error after the last glimpse, published) or "
+           "reduction (each motion's error reduction)");
   cli.flag("lr", std::to_string(defaults.lr), "phase-2 learning rate (published 1e-4)");
   cli.flag("entropy-coeff", std::to_string(defaults.entropy_coeff), "entropy bonus weight");
   cli.flag("normalize-advantage", defaults.normalize_advantage ? "1" : "0",
@@ -70,6 +77,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);
   cli.flag("no-sidekicks", "0", "skip lookaround+spl (the reward and demonstration sidekicks)",
            true);
+  cli.flag("no-transfer", "0", "skip the transfer tasks (the paper's Table 1)", true);
   cli.flag("threads", "2", "worker threads");
   cli.flag("quiet", "0", "no progress output", true);
   try {
@@ -94,6 +102,13 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.policy_lr = cli.real("policy-lr");
     s.reward_scale = cli.real("reward-scale");
     s.lr = cli.real("lr");
+    if (cli.str("reward") == "final")
+      s.reward_signal = training::RewardSignal::final_error;
+    else if (cli.str("reward") == "reduction")
+      s.reward_signal = training::RewardSignal::error_reduction;
+    else
+      throw std::invalid_argument("--reward must be final or reduction, got '" + cli.str("reward") +
+                                  "'");
     s.entropy_coeff = cli.real("entropy-coeff");
     s.normalize_advantage = cli.on("normalize-advantage");
     s.greedy = !cli.on("sampled");
@@ -140,6 +155,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       }
       std::printf("\n");
     }
+    if (!cli.on("no-transfer"))
+      std::printf("transfer stage %.0f s\n", run_transfer_stage(ex, data.transfer, data.train, q));
     std::printf("\nwall time: data %.0f s", data_seconds);
     for (const auto& [stage, sec] : ex.seconds()) std::printf(", %s %.0f s", stage.c_str(), sec);
     std::printf(", evaluation %.0f s\nrun folder: %s\n", eval_seconds, s.out.string().c_str());

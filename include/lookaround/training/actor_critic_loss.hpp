@@ -1,6 +1,7 @@
 // The training loss of one batch of episodes and its backward pass through time: summed
-// reconstruction errors, actor-critic on the final -error (plus sidekick rewards), entropy bonus,
-// and cross entropy on demonstrated steps, as in the published code unless an option says not.
+// reconstruction errors, actor-critic on the final -error or on each step's error reduction (plus
+// sidekick rewards), entropy bonus, and cross entropy on demonstrated steps, as in the published
+// code unless an option says not.
 #pragma once
 
 #include <cmath>
@@ -16,6 +17,15 @@ enum class Advantage {
   monte_carlo,  ///< R_t - V(s_t), R_t the return from t
 };
 
+/// What the agent is rewarded for (sidekick rewards are added to either).
+enum class RewardSignal {
+  final_error,      ///< -error after the last glimpse, on the last transition (published)
+  error_reduction,  ///< error_t - error_t+1 on every transition: the same objective up to the
+                    ///< first glimpse's error, which no action changes, but each return then
+                    ///< measures only what the remaining motions add, so a scene's difficulty
+                    ///< cancels out of it (lower-variance policy gradients)
+};
+
 struct LossOptions {
   double lambda_rec = 1.0;           ///< weight of the reconstruction loss
   double lambda_act = 1.0;           ///< weight of the policy, critic, entropy and imitation terms
@@ -25,6 +35,7 @@ struct LossOptions {
   double entropy_coeff = 1e-4;
   double imitation_weight = 1e-3;  ///< cross entropy on demonstrated steps (published 1e-3)
   Advantage advantage = Advantage::published;
+  RewardSignal reward = RewardSignal::final_error;
   bool normalize_advantage = false;  ///< divide advantages by their batch standard deviation
 };
 
@@ -36,6 +47,25 @@ struct LossStats {
   double entropy_bonus = 0;  ///< entropy_coeff times that, subtracted in the loss
   double total() const { return reconstruction + policy + critic + imitation - entropy_bonus; }
 };
+
+/// The rewards of the T - 1 transitions, each (batch, 1): errors holds the T per-glimpse errors,
+/// shaped the T - 1 sidekick rewards.
+template <class S>
+std::vector<nn::Tensor<S>> transition_rewards(const std::vector<nn::Tensor<S>>& errors,
+                                              const std::vector<nn::Tensor<S>>& shaped,
+                                              const LossOptions& o) {
+  const int n = static_cast<int>(errors.size()) - 1;
+  std::vector<nn::Tensor<S>> reward(static_cast<std::size_t>(std::max(n, 0)));
+  for (int t = 0; t < n; ++t) {
+    auto& r = reward[static_cast<std::size_t>(t)];
+    r = shaped[static_cast<std::size_t>(t)] * static_cast<S>(o.shaped_reward_scale);
+    if (o.reward == RewardSignal::error_reduction)
+      r += errors[static_cast<std::size_t>(t)] - errors[static_cast<std::size_t>(t) + 1];
+    else if (t == n - 1)
+      r -= errors.back();
+  }
+  return reward;
+}
 
 /// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
 /// returns the loss terms. The model must still hold the state `ep` was run with.
@@ -51,11 +81,8 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G,
 
   // Rewards of the T-1 transitions, returns, values and advantages, all (batch, 1).
   const int n = T - 1;
-  std::vector<Tensor> reward(n), ret(n), adv(n);
-  for (int t = 0; t < n; ++t) {
-    reward[t] = ep.shaped[t] * static_cast<S>(o.shaped_reward_scale);
-    if (t == n - 1) reward[t] -= ep.errors.back();
-  }
+  const std::vector<Tensor> reward = transition_rewards(ep.errors, ep.shaped, o);
+  std::vector<Tensor> ret(n), adv(n);
   for (int t = n - 1; t >= 0; --t) ret[t] = t == n - 1 ? reward[t] : Tensor(reward[t] + ret[t + 1]);
   auto value = [&](int t) -> const Tensor& { return ep.steps[t].value; };
   for (int t = 0; t < n; ++t) {
