@@ -11,4 +11,10 @@ function(lookaround_warnings target)
       target_compile_options(${target} PRIVATE -Wno-uninitialized)
     endif()
   endif()
+  if(LOOKAROUND_SANITIZE)
+    # Sanitized code at -O2 -g compiled 2.3x slower than at -O1 -g1 (a training test: 229 s of
+    # CPU against 100 s) and ran no faster under ASan; -g1 still gives reports their function
+    # names and source lines. A Debug build keeps its -O0 -g.
+    target_compile_options(${target} PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O1 -g1>)
+  endif()
 endfunction()
