@@ -31,6 +31,16 @@ int main(int argc, char** argv) {
         d.train = make_object_dataset<modelnet>(ObjectGroup::training, seen);
         d.test = make_object_dataset<modelnet>(ObjectGroup::heldout, unseen).test.viewgrids;
         d.test_description = "objects of held-out categories";
+        // Transfer: the held-out group again with the test's seed (the same test objects, now
+        // with their labels) and training objects for model A from the group's own train stream.
+        d.transfer = [seed, test](bool quick) {
+          ObjectDatasetOptions o;
+          o.train = quick ? 48 : 384;
+          o.val = quick ? 0 : 64;
+          o.test = test;
+          o.seed = seed + 1000;
+          return make_object_dataset<modelnet>(ObjectGroup::heldout, o);
+        };
         return d;
       });
 }

@@ -136,3 +136,18 @@ TEST_CASE("the supervised trainer learns the action its reward asks for") {
   for (std::size_t k = 0; k < now.size(); ++k) CHECK(now[k]->value == was[k]->value);
   CHECK_FALSE(m.parameters(model::Part::act)[0]->value == b.parameters(model::Part::act)[0]->value);
 }
+
+TEST_CASE("a start stride runs every k-th start of each viewgrid, rotating over the split") {
+  Model agent = untrained();
+  const auto test = split(3, 5);
+  TransferOptions to;
+  to.episode_length = 1;
+  to.pose = true;
+  to.start_stride = 3;  // 8 views: starts i, i + 3, i + 6 of viewgrid i
+  CHECK(evaluate_transfer(agent, policies::RandomPolicy{}, nullptr, test, mean, to).episodes == 9);
+  to.start_stride = 8;
+  CHECK(evaluate_transfer(agent, policies::RandomPolicy{}, nullptr, test, mean, to).episodes == 3);
+  to.start_stride = 9;
+  CHECK_THROWS_WITH(evaluate_transfer(agent, policies::RandomPolicy{}, nullptr, test, mean, to),
+                    Catch::Contains("start_stride"));
+}

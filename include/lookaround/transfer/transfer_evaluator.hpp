@@ -23,6 +23,9 @@ struct TransferOptions {
   int episode_length = 4;         ///< T glimpses; model A's heads for T glimpses predict
   std::size_t batch_size = 64;    ///< episodes per forward pass (speed only)
   std::size_t max_viewgrids = 0;  ///< the first this many test viewgrids (0 = all)
+  /// Every start view (1), or every k-th: viewgrid i starts from views i, i + k, i + 2k, ...
+  /// (mod N*M), so the starts stay uniform over the grid across the split at 1/k of the cost.
+  int start_stride = 1;
   /// Estimate the pose of every view of the true viewgrid from the agent's reconstruction
   /// after the last glimpse (needs the agent's DECODE, the costly part).
   bool pose = false;
@@ -64,6 +67,9 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   const int T = o.episode_length;
   if (T < 1) throw std::invalid_argument("evaluate_transfer: episode_length must be >= 1");
   if (o.batch_size < 1) throw std::invalid_argument("evaluate_transfer: batch_size must be >= 1");
+  if (o.start_stride < 1 || o.start_stride > G::views)
+    throw std::invalid_argument("evaluate_transfer: start_stride must be in [1, N*M], got " +
+                                std::to_string(o.start_stride));
   if (!task && !o.pose) throw std::invalid_argument("evaluate_transfer: no task and no pose");
   const std::size_t n = o.max_viewgrids ? std::min(o.max_viewgrids, test.size()) : test.size();
   if (n == 0) throw std::invalid_argument("evaluate_transfer: no test viewgrids");
@@ -80,7 +86,8 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   Rng rng(o.seed);
   model::LookAroundModel<G, A, S>* trunk = task ? &task->trunk() : &agent;
   TransferEpisode<G, A, S> ep;
-  const std::size_t episodes = n * G::views;
+  const int per_grid = (G::views + o.start_stride - 1) / o.start_stride;
+  const std::size_t episodes = n * static_cast<std::size_t>(per_grid);
   std::vector<std::vector<float>> predicted(tasks.size()), truth(tasks.size());
   PoseError pose_sum;
   nn::Tensor<S> out, targets;
@@ -91,8 +98,11 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
     items.clear();
     starts.clear();
     for (std::size_t k = lo; k < hi; ++k) {
-      const int s = static_cast<int>(k % G::views);
-      items.push_back(k / G::views);
+      const std::size_t i = k / static_cast<std::size_t>(per_grid);
+      const auto j = static_cast<int>(k % static_cast<std::size_t>(per_grid));
+      const int s = static_cast<int>((i + static_cast<std::size_t>(j * o.start_stride)) %
+                                     static_cast<std::size_t>(G::views));
+      items.push_back(i);
       starts.push_back({s / G::azimuths, s % G::azimuths});
     }
     const auto batch = preprocess<S>(test.viewgrids.select(items), mean);

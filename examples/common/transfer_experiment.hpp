@@ -1,0 +1,273 @@
+// The examples' transfer stage (the paper's Table 1): model A's task heads on the rnd-actions
+// trunk, the task-specific `supervised` policies, and every exploration policy's transfer scores,
+// printed and written to transfer.json and transfer.md in the run folder.
+#pragma once
+
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <lookaround/policies/large_action_policy.hpp>
+#include <lookaround/policies/learned_policy.hpp>
+#include <lookaround/policies/peek_saliency_policy.hpp>
+#include <lookaround/policies/random_policy.hpp>
+#include <lookaround/transfer/supervised_policy.hpp>
+#include <lookaround/transfer/transfer_evaluator.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "experiment.hpp"
+
+namespace lookaround::examples {
+
+struct TransferSettings {
+  std::size_t head_items = 0;  ///< training viewgrids model A's heads learn from (0 = all)
+  std::size_t episodes_per_item = 2;
+  int head_epochs = 40;
+  int supervised_iterations = 100;      ///< per task (REINFORCE batches)
+  int pose_supervised_iterations = 30;  ///< the pose reward decodes every episode: costly
+  int supervised_batch = 32;
+  std::size_t max_test_items = 0;   ///< test viewgrids of the task columns (0 = all)
+  std::size_t max_pose_items = 32;  ///< test viewgrids of the pose columns (0 = all)
+  int start_stride = 4;      ///< every 4th start view of each viewgrid, rotating over the split
+  std::optional<bool> pose;  ///< unset: scenes only (data without "light" labels)
+};
+
+/// The default stage and the --quick one (a smoke test of every path).
+inline TransferSettings transfer_settings(bool quick) {
+  TransferSettings t;
+  if (!quick) return t;
+  t.head_items = 48;
+  t.episodes_per_item = 1;
+  t.head_epochs = 5;
+  t.supervised_iterations = 2;
+  t.pose_supervised_iterations = 1;
+  t.supervised_batch = 8;
+  t.max_test_items = 4;
+  t.max_pose_items = 1;
+  t.start_stride = 1;
+  return t;
+}
+
+/// The tasks a dataset has labels for, in Table 1's order.
+template <ViewgridGeometry G>
+std::vector<transfer::TaskSpec> transfer_tasks(const Dataset<G>& d) {
+  std::vector<transfer::TaskSpec> tasks;
+  if (d.train.has_label("category")) {
+    int classes = static_cast<int>(d.category_names.size());
+    for (const char* s : {"train", "val", "test"})
+      if (d.split(s).has_label("category"))
+        for (float v : d.split(s).label("category"))
+          classes = std::max(classes, 1 + static_cast<int>(v));
+    tasks.push_back({"recognition", "category", transfer::TaskKind::classification, classes});
+  }
+  if (d.train.has_label("light"))
+    tasks.push_back({"light", "light", transfer::TaskKind::classification, 4});
+  if (d.train.has_label("surface_area"))
+    tasks.push_back({"surface_area", "surface_area", transfer::TaskKind::regression, 1});
+  return tasks;
+}
+
+/// Table 1 as markdown: one row per method, one column per score.
+inline std::string transfer_markdown(
+    const std::vector<std::pair<std::string, std::string>>& columns,
+    const std::vector<std::pair<std::string, std::map<std::string, double>>>& rows) {
+  std::ostringstream out;
+  out << "| method |";
+  for (const auto& c : columns) out << ' ' << c.second << " |";
+  out << "\n|---|";
+  for (std::size_t k = 0; k < columns.size(); ++k) out << "---:|";
+  out << '\n';
+  for (const auto& [name, scores] : rows) {
+    out << "| " << name << " |";
+    for (const auto& c : columns) {
+      const auto it = scores.find(c.first);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.2f", it == scores.end() ? 0.0 : it->second);
+      out << ' ' << (it == scores.end() ? std::string("-") : std::string(buf)) << " |";
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+/// Runs the transfer stage after the main experiment. `task_data`: labelled viewgrids of the
+/// target tasks (train: model A's heads and the supervised policies, val: head selection, test:
+/// the table); `mean`: the channel mean the models were trained with. `extra` adds learned
+/// agents (e.g. lookaround+spl) by name; the experiment's lookaround+spl models join by
+/// themselves when it has them. Returns the rows.
+template <ViewgridGeometry G, ActionSpaceType A>
+std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
+    Experiment<G, A>& ex, const Dataset<G>& task_data, const std::array<double, G::channels>& mean,
+    const TransferSettings& ts,
+    std::vector<std::pair<std::string, typename Experiment<G, A>::Model*>> extra = {}) {
+  using M = typename Experiment<G, A>::Model;
+  const ExperimentSettings& s = ex.settings();
+  const int T = s.episode_length;
+  const auto tasks = transfer_tasks(task_data);
+  const bool pose = ts.pose.value_or(!task_data.train.has_label("light"));
+  if ((tasks.empty() && !pose) || task_data.test.size() == 0) {
+    std::fprintf(stderr, "transfer: no labelled tasks or no test viewgrids; skipped\n");
+    return {};
+  }
+  if constexpr (requires {
+                  ex.spl_reward_model();
+                  ex.spl_demo_model();
+                }) {
+    if (ex.spl_reward_model()) extra.emplace_back("lookaround+spl-reward", ex.spl_reward_model());
+    if (ex.spl_demo_model()) extra.emplace_back("lookaround+spl-demo", ex.spl_demo_model());
+  }
+  auto say = [&](const char* what, double sec) {
+    if (s.progress) std::fprintf(stderr, "transfer: %-28s %.0f s\n", what, sec);
+  };
+
+  // Model A: heads on the rnd-actions trunk, from random-motion glimpses of the training split.
+  std::vector<std::size_t> head_items;
+  for (std::size_t i = 0; i < task_data.train.size() && (!ts.head_items || i < ts.head_items); ++i)
+    head_items.push_back(i);
+  const DatasetSplit<G> head_train = task_data.train.select(head_items);
+  std::optional<transfer::TaskModel<G, A, float>> task_model;
+  if (!tasks.empty()) {
+    task_model.emplace(ex.rnd_actions(), tasks);
+    transfer::HeadTrainingOptions ho;
+    ho.episode_length = T;
+    ho.episodes_per_item = ts.episodes_per_item;
+    ho.epochs = ts.head_epochs;
+    ho.seed = s.seed;
+    say("model A heads", timed([&] { task_model->fit(head_train, task_data.val, mean, ho); }));
+  }
+  transfer::TaskModel<G, A, float>* a = task_model ? &*task_model : nullptr;
+
+  // One evaluation: the task columns on the test split, the pose columns on its first viewgrids.
+  transfer::TransferOptions to;
+  to.episode_length = T;
+  to.max_viewgrids = ts.max_test_items;
+  to.start_stride = ts.start_stride;
+  to.seed = s.seed;
+  auto po = to;
+  po.pose = true;
+  po.max_viewgrids = ts.max_pose_items;
+  auto scores = [&](M& agent, auto&& policy, int glimpses, bool with_tasks, bool with_pose) {
+    std::map<std::string, double> r;
+    auto t = to, p = po;
+    t.episode_length = p.episode_length = glimpses;
+    if (with_tasks && a)
+      r = transfer::evaluate_transfer(agent, policy, a, task_data.test, mean, t).scores;
+    if (with_pose && pose)
+      for (const auto& [k, v] :
+           transfer::evaluate_transfer(agent, policy, nullptr, task_data.test, mean, p).scores)
+        r[k] = v;
+    return r;
+  };
+  std::vector<std::pair<std::string, std::map<std::string, double>>> rows;
+  auto row = [&](const std::string& name, auto&& f) {
+    const double sec = timed([&] { rows.emplace_back(name, f()); });
+    say(name.c_str(), sec);
+  };
+  policies::LearnedPolicy greedy;
+  greedy.greedy = s.greedy;
+  row("one-view", [&] { return scores(ex.one_view(), policies::RandomPolicy{}, 1, true, true); });
+  row("rnd-actions",
+      [&] { return scores(ex.rnd_actions(), policies::RandomPolicy{}, T, true, true); });
+  row("large-action",
+      [&] { return scores(ex.rnd_actions(), policies::LargeActionPolicy{}, T, true, true); });
+  row("peek-saliency", [&] {
+    return scores(ex.rnd_actions(), policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), T,
+                  true, true);
+  });
+
+  // supervised: one policy per task, trained with that task's reward; its row takes each
+  // column from the policy of that column's task.
+  transfer::SupervisedOptions so;
+  so.episode_length = T;
+  so.batch_size = std::min<int>(ts.supervised_batch, static_cast<int>(head_train.size()));
+  so.seed = s.seed;
+  std::map<std::string, double> sup;
+  const double sup_sec = timed([&] {
+    for (std::size_t k = 0; k < tasks.size(); ++k) {
+      M policy = ex.rnd_actions();
+      so.iterations = ts.supervised_iterations;
+      transfer::train_supervised_policy<G, A, float>(
+          policy, head_train, mean, transfer::task_reward(*a, k, head_train, T), false, so);
+      sup[tasks[k].name] = scores(policy, greedy, T, true, false).at(tasks[k].name);
+    }
+    if (pose) {
+      M policy = ex.rnd_actions();
+      so.iterations = ts.pose_supervised_iterations;
+      so.batch_size = std::min(so.batch_size, 16);
+      transfer::train_supervised_policy<G, A, float>(
+          policy, head_train, mean, transfer::pose_reward<G, A, float>(), true, so);
+      for (const auto& [k, v] : scores(policy, greedy, T, false, true)) sup[k] = v;
+    }
+  });
+  rows.emplace_back("supervised", sup);
+  say("supervised (train + test)", sup_sec);
+  row("lookaround", [&] { return scores(ex.lookaround(), greedy, T, true, true); });
+  for (auto& [name, model] : extra)
+    if (model) row(name, [&, m = model] { return scores(*m, greedy, T, true, true); });
+
+  // Table 1's columns, in its order, for the scores present.
+  std::vector<std::pair<std::string, std::string>> columns;
+  const std::vector<std::pair<std::string, std::string>> all{
+      {"recognition", "Active recogn. accuracy (%) ^"},
+      {"pose_azimuth", "Pose AE azim. (deg) v"},
+      {"pose_elevation", "Pose AE elev. (deg) v"},
+      {"light", "Light source loc. accuracy (%) ^"},
+      {"surface_area", "Surface area RMSE x100 v"}};
+  for (const auto& c : all)
+    for (const auto& r : rows)
+      if (r.second.count(c.first)) {
+        columns.push_back(c);
+        break;
+      }
+  std::ostringstream md;
+  md << "Transfer (" << s.name << ", T = " << T << "): model A = heads on the rnd-actions "
+     << "state trained with random motions; each method's policy chooses the glimpses."
+     << " Task columns over " << (to.max_viewgrids ? to.max_viewgrids : task_data.test.size())
+     << " test viewgrids";
+  if (pose)
+    md << ", pose over "
+       << (po.max_viewgrids ? std::min(po.max_viewgrids, task_data.test.size())
+                            : task_data.test.size())
+       << " (the agent's own reconstruction, every view as the reference)";
+  md << "; "
+     << (ts.start_stride == 1 ? std::string("every start view")
+                              : "every " + std::to_string(ts.start_stride) +
+                                    "th start view, rotating over the viewgrids")
+     << ".\n\n"
+     << transfer_markdown(columns, rows);
+  std::cout << '\n' << md.str();
+  std::ofstream(s.out / "transfer.md") << md.str();
+  std::ofstream json(s.out / "transfer.json");
+  json << "{\n  \"dataset\": \"" << s.name << "\",\n  \"glimpses\": " << T
+       << ",\n  \"methods\": [\n";
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    json << "    {\"name\": \"" << rows[k].first << "\", \"scores\": {";
+    bool first = true;
+    for (const auto& [name, v] : rows[k].second) {
+      json << (first ? "" : ", ") << '"' << name << "\": " << evaluation::detail::json_number(v);
+      first = false;
+    }
+    json << "}}" << (k + 1 < rows.size() ? "," : "") << '\n';
+  }
+  json << "  ]\n}\n";
+  return rows;
+}
+
+/// The examples' call: the transfer stage with the default or --quick settings on the data
+/// `make` returns (when set) or on `fallback` (whose test split then needs the labels), the
+/// channel mean being `fallback`'s training mean. Returns its wall time in seconds.
+template <ViewgridGeometry G, ActionSpaceType A>
+double run_transfer_stage(Experiment<G, A>& ex, const std::function<Dataset<G>(bool)>& make,
+                          const Dataset<G>& fallback, bool quick) {
+  return timed([&] {
+    std::optional<Dataset<G>> made;
+    if (make) made = make(quick);
+    run_transfer(ex, made ? *made : fallback, fallback.mean(), transfer_settings(quick));
+  });
+}
+
+}  // namespace lookaround::examples
