@@ -143,7 +143,7 @@ class AvgPool2d {
 
   // Window matrices up to this many entries (a 15x15 -> 7x7 pool has 11025); multiply-adds
   // below parallel_work run on one thread, where waking the second costs more than it saves.
-  static constexpr Eigen::Index max_window_matrix = 16384, parallel_work = 4 << 20;
+  static constexpr Eigen::Index max_window_matrix = 16384, parallel_work = 1 << 18;
 
   std::string name_;
   int channels_ = 0, kernel_ = 1, stride_ = 1, in_h_ = 0, in_w_ = 0, out_h_ = 0, out_w_ = 0;
