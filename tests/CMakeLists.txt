@@ -6,6 +6,14 @@ add_library(lookaround_catch_main STATIC catch_main.cpp)
 target_link_libraries(lookaround_catch_main PUBLIC Catch2::Catch2 lookaround::lookaround)
 target_include_directories(lookaround_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 lookaround_warnings(lookaround_catch_main)
+# Catch2's runner needs no speed, and at -O3 it cost 27 s of CPU (17 s at -O1).
+target_compile_options(lookaround_catch_main PRIVATE -O1)
+
+# Each test program is compiled as ONE translation unit (a unity build of its folder): most of a
+# test file's compile time went to parsing Catch2, Eigen and the library and to instantiating and
+# optimising the same kernels and layers as the other files of its folder. So names at file
+# scope, anonymous namespaces included, must differ between the files of one folder.
+option(LOOKAROUND_UNITY_TESTS "Compile each test program as one translation unit" ON)
 
 # lookaround_add_test(name src... [LIBS lib...]): one test program per library folder; each
 # TEST_CASE becomes a CTest. Fixtures live in tests/fixtures/ (LOOKAROUND_FIXTURES_DIR).
@@ -16,6 +24,9 @@ function(lookaround_add_test name)
   target_compile_definitions(${name} PRIVATE
     LOOKAROUND_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
   lookaround_warnings(${name})
+  if(LOOKAROUND_UNITY_TESTS)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
+  endif()
   set_property(GLOBAL APPEND PROPERTY LOOKAROUND_TEST_TARGETS ${name})
   catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 300)
 endfunction()

@@ -2,7 +2,7 @@
 #include <lookaround/adapters/opencv.hpp>
 
 using namespace lookaround;
-using G = Geometry<2, 3, 8, 8, 3>;
+using CvGeometry = Geometry<2, 3, 8, 8, 3>;
 
 TEST_CASE("opencv: images and panoramas convert both ways, BGR <-> RGB", "[opencv]") {
   Image img(5, 4, 3);
@@ -33,7 +33,7 @@ TEST_CASE("opencv: images and panoramas convert both ways, BGR <-> RGB", "[openc
 }
 
 TEST_CASE("opencv: one view of a viewgrid converts both ways", "[opencv]") {
-  ViewgridBatch<G, std::uint8_t> b(2);
+  ViewgridBatch<CvGeometry, std::uint8_t> b(2);
   for (int c = 0; c < 3; ++c) b.channel(1, 1, 2, c).setConstant(static_cast<std::uint8_t>(10 + c));
   b(1, 1, 2, 0, 7, 0) = 255;  // red at the bottom-left pixel
   const cv::Mat m = view_to_mat(b, 1, 1, 2);
@@ -41,7 +41,7 @@ TEST_CASE("opencv: one view of a viewgrid converts both ways", "[opencv]") {
   CHECK(m.at<cv::Vec3b>(0, 0) == cv::Vec3b(12, 11, 10));
   CHECK(m.at<cv::Vec3b>(7, 0) == cv::Vec3b(12, 11, 255));
 
-  ViewgridBatch<G, std::uint8_t> c(2);
+  ViewgridBatch<CvGeometry, std::uint8_t> c(2);
   mat_to_view(m, c, 0, 0, 1);
   CHECK((c.view(0, 0, 1) == b.view(1, 1, 2)).all());
   CHECK(c.view(0, 0, 0).maxCoeff() == 0);

@@ -16,7 +16,7 @@ using Demo = DemonstrationSidekick<Toy, ToyActions>;
 static_assert(training::Imitation<DemonstrationSidekick<Toy, ToyActions>, ToyEnv>);
 static_assert(policies::ExplorationPolicy<DemonstrationPolicy<Toy, ToyActions>, ToyEnv, float>);
 
-int action(int de, int da) {
+int toy_action(int de, int da) {
   return ToyActions::index({de, da});
 }
 
@@ -70,7 +70,7 @@ TEST_CASE("the greedy demonstration is the trajectory computed by hand", "[sidek
   // From (0, 1): view 2 is saturated already (gain 0), view 4 adds 1, view 6 adds 0.5:
   // go to view 4 = (1, 0), motion (+1, -1). Without saturation view 2 would tie with view 4
   // and win (lower action index).
-  const std::vector<int> expected{action(1, 1), action(-1, 0), action(1, -1)};
+  const std::vector<int> expected{toy_action(1, 1), toy_action(-1, 0), toy_action(1, -1)};
   CHECK(demonstration_actions<Toy, ToyActions>(c, {0, 0}, 4) == expected);
   CHECK(demonstration_actions<Toy, ToyActions>(c, {0, 0}, 1).empty());
 

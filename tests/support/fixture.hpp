@@ -116,7 +116,12 @@ double max_abs_diff(const nn::Tensor<S>& a, const nn::Tensor<S>& b) {
 }
 
 inline std::string fixture_path(const std::string& name) {
-  return std::string(LOOKAROUND_FIXTURES_DIR) + "/" + name;
+  // Appended in place: GCC 12 at -O3 reports a false -Warray-bounds inside std::string's
+  // operator+ on `string(dir) + "/" + name` once a unity build inlines this into a test program.
+  std::string path = LOOKAROUND_FIXTURES_DIR;
+  path += '/';
+  path += name;
+  return path;
 }
 
 }  // namespace lookaround::testing

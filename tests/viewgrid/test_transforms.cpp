@@ -2,10 +2,10 @@
 #include <lookaround/viewgrid/transforms.hpp>
 
 using namespace lookaround;
-using G = Geometry<2, 4, 8, 8, 2>;
+using Grid = Geometry<2, 4, 8, 8, 2>;
 
 TEST_CASE("channel mean and preprocessing of known pixels", "[transforms]") {
-  ViewgridBatch<G, std::uint8_t> b(1);
+  ViewgridBatch<Grid, std::uint8_t> b(1);
   // Channel 0 is 10 everywhere, channel 1 is 200 everywhere except one view at 0.
   for (int e = 0; e < 2; ++e)
     for (int a = 0; a < 4; ++a) {
@@ -27,19 +27,19 @@ TEST_CASE("channel mean and preprocessing of known pixels", "[transforms]") {
 }
 
 TEST_CASE("roll by the start azimuth puts the first glimpse at azimuth 0", "[transforms]") {
-  ViewgridBatch<G, float> b(1);
+  ViewgridBatch<Grid, float> b(1);
   for (int e = 0; e < 2; ++e)
     for (int a = 0; a < 4; ++a) b.view(0, e, a).setConstant(static_cast<float>(10 * e + a));
-  ViewgridBatch<G, float> out(1);
-  roll_azimuth<G>(b.data(), 3, out.data());
+  ViewgridBatch<Grid, float> out(1);
+  roll_azimuth<Grid>(b.data(), 3, out.data());
   // Agent azimuth a is absolute azimuth (a + 3) mod 4.
   CHECK(out(0, 0, 0, 0, 0, 0) == 3.0f);
   CHECK(out(0, 0, 1, 0, 0, 0) == 0.0f);
   CHECK(out(0, 0, 2, 1, 7, 7) == 1.0f);
   CHECK(out(0, 1, 3, 0, 0, 0) == 12.0f);
-  roll_azimuth<G>(b.data(), 0, out.data());
+  roll_azimuth<Grid>(b.data(), 0, out.data());
   CHECK(out.storage() == b.storage());
-  CHECK(agent_azimuth<G>(3, 3) == 0);
-  CHECK(agent_azimuth<G>(1, 3) == 2);
-  CHECK_THROWS_AS(roll_azimuth<G>(b.data(), 1, b.data()), std::invalid_argument);
+  CHECK(agent_azimuth<Grid>(3, 3) == 0);
+  CHECK(agent_azimuth<Grid>(1, 3) == 2);
+  CHECK_THROWS_AS(roll_azimuth<Grid>(b.data(), 1, b.data()), std::invalid_argument);
 }
