@@ -48,7 +48,9 @@ struct ExperimentSettings {
   double reward_scale = 1.0;
   double entropy_coeff = 1e-4;
   bool normalize_advantage = false;
-  training::RewardSignal reward_signal = training::RewardSignal::final_error;
+  /// Each motion's error reduction: measured on procedural scenes (16 x 16 views) it took
+  /// lookaround from 9.15 to 8.84, below peek-saliency; --reward final is the published one.
+  training::RewardSignal reward_signal = training::RewardSignal::error_reduction;
   std::vector<int> start_elevations;  ///< training starts (empty: all views)
   std::size_t max_val_items = 0;
   std::uint64_t seed = 1;
