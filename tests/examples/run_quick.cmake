@@ -14,7 +14,7 @@ endforeach()
 foreach(f results.json results.csv error_vs_glimpse.png episode_0.png one_view.csv
           rnd_actions.csv lookaround.csv lookaround_best.ckpt convergence.png convergence.csv
           lookaround_spl_reward.csv lookaround_spl_demo.csv sidekick_reward_map.png
-          sidekick_coverage.png)
+          sidekick_coverage.png transfer.md transfer.json)
   if(NOT EXISTS ${OUT}/${f})
     message(FATAL_ERROR "the run folder lacks ${f}")
   endif()
