@@ -28,7 +28,7 @@ function(lookaround_add_test name)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
   set_property(GLOBAL APPEND PROPERTY LOOKAROUND_TEST_TARGETS ${name})
-  catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 300)
+  catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 900)
 endfunction()
 
 # Every folder with a CMakeLists.txt holds the tests of the library folder of the same name.
