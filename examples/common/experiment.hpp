@@ -122,8 +122,8 @@ class Experiment {
       training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
       if (!branch_.empty()) t.resume(branch_);
       t.fit(data);
-      for (std::size_t k = rnd_curve_.size(); k < t.history().size(); ++k)
-        rnd_curve_.push_back(1000 * t.history()[k].val_error);
+      // This trainer's history holds only the epochs after the branch.
+      for (const auto& r : t.history()) rnd_curve_.push_back(1000 * r.val_error);
       load_best(rnd_, t.best_checkpoint());
     });
     curves_.push_back({"rnd-actions", rnd_curve_});
