@@ -156,7 +156,7 @@ class Experiment {
     write_png(s_.out / "sidekick_coverage.png",
               sidekicks::coverage_figure<G>(tables.coverage(0, s_.demonstration.normalization)));
 
-    spl_reward_.emplace(one_view_);
+    spl_reward_.emplace();
     train_learned(data, spl_reward, *spl_reward_,
                   sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),
                   training::NoImitation{});
@@ -166,7 +166,7 @@ class Experiment {
     const int own = std::max(1, s_.lookaround_epochs - branch_epochs_);
     d.drop_every = std::max(1, own / s_.episode_length);
     d.initial_supervised_steps = s_.episode_length - 1 + branch_epochs_ / d.drop_every;
-    spl_demo_.emplace(one_view_);
+    spl_demo_.emplace();
     train_learned(data, spl_demo, *spl_demo_, training::NoRewardShaping{},
                   sidekicks::DemonstrationSidekick<G, A>::from_tables(tables, d));
   }

@@ -1,8 +1,6 @@
 // lookaround_sun360: the paper's main experiment on 360-degree scenes (sun360 geometry, 4 x 8
 // views of 3 x 32 x 32, 60-degree camera) with procedural scenes or a dataset file.
-#include <lookaround/scenes/scene_dataset.hpp>
-
-#include "../common/run_example.hpp"
+#include "../common/scene_data.hpp"
 
 using namespace lookaround;
 
@@ -12,20 +10,8 @@ int main(int argc, char** argv) {
   examples::ExperimentSettings defaults;
   return examples::run_example<sun360>(
       argc, argv, "sun360",
-      "Trains one-view, rnd-actions and lookaround on 360-degree scenes and evaluates every\n"
-      "baseline from every start view (the paper's Table 1 protocol). Without --data it uses\n"
-      "the library's procedural scenes.",
-      full, quick, defaults,
-      [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed) {
-        SceneDatasetOptions so;
-        so.train = train;
-        so.val = val;
-        so.test = test;
-        so.seed = seed;
-        examples::ExampleData<sun360> d;
-        d.train = make_scene_dataset<sun360>(so);
-        d.test = d.train.test.viewgrids;
-        d.test_description = "procedural scenes";
-        return d;
-      });
+      "Trains one-view, rnd-actions, lookaround and lookaround+spl on 360-degree scenes,\n"
+      "evaluates every baseline from every start view, then the transfer tasks.\n"
+      "Without --data it uses the library's procedural scenes.",
+      full, quick, defaults, examples::procedural_scenes<sun360>("procedural scenes"));
 }
