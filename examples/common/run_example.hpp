@@ -41,6 +41,13 @@ Dataset<G> load_dataset(const fs::path& path) {
   return load_native<G>(path);
 }
 
+/// A default value as the help shows it: 0.001 as "0.001", not "0.001000".
+inline std::string short_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
 /// Sizes of a default and a --quick run.
 struct ExampleSizes {
   std::size_t train, val, test;
@@ -57,21 +64,30 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   cli.flag("data", "", "dataset file (.lkd native, .h5 HDF5) instead of procedural data");
   cli.flag("quick", "0", "a small run of a few minutes (what CI's smoke test runs)", true);
   cli.flag("seed", "1", "random seed of data, initialisation and training");
-  cli.flag("train", "", "training viewgrids (procedural data)");
-  cli.flag("test", "", "test viewgrids");
-  cli.flag("one-view-epochs", "", "epochs of one-view pretraining");
-  cli.flag("rnd-epochs", "", "epochs of rnd-actions training");
-  cli.flag("lookaround-epochs", "", "epochs of lookaround training");
+  // Sizes default to the full run's or --quick's; the help names both.
+  const auto sizes = [&](auto full_value, auto quick_value) {
+    return " (default " + std::to_string(full_value) + ", --quick " + std::to_string(quick_value) +
+           ")";
+  };
+  cli.flag("train", "", "training viewgrids (procedural data)" + sizes(full.train, quick.train));
+  cli.flag("test", "", "test viewgrids" + sizes(full.test, quick.test));
+  cli.flag("one-view-epochs", "",
+           "epochs of one-view pretraining" + sizes(full.one_view_epochs, quick.one_view_epochs));
+  cli.flag("rnd-epochs", "",
+           "epochs of rnd-actions training" + sizes(full.rnd_epochs, quick.rnd_epochs));
+  cli.flag("lookaround-epochs", "",
+           "epochs of lookaround and lookaround+spl training, the shared warm-up included" +
+               sizes(full.lookaround_epochs, quick.lookaround_epochs));
   cli.flag("warmup-epochs", std::to_string(defaults.warmup_epochs),
            "lookaround epochs of random motion before the policy acts");
-  cli.flag("policy-lr", std::to_string(defaults.policy_lr), "learning rate of ACT and the critic");
-  cli.flag("reward-scale", std::to_string(defaults.reward_scale), "scale of the -error reward");
+  cli.flag("policy-lr", short_number(defaults.policy_lr), "learning rate of ACT and the critic");
+  cli.flag("reward-scale", short_number(defaults.reward_scale), "scale of the -error reward");
   cli.flag("reward",
            defaults.reward_signal == training::RewardSignal::final_error ? "final" : "reduction",
            "what the policy is rewarded for: final (-error after the last glimpse, published) or "
            "reduction (each motion's error reduction)");
-  cli.flag("lr", std::to_string(defaults.lr), "phase-2 learning rate (published 1e-4)");
-  cli.flag("entropy-coeff", std::to_string(defaults.entropy_coeff), "entropy bonus weight");
+  cli.flag("lr", short_number(defaults.lr), "phase-2 learning rate (published 1e-4)");
+  cli.flag("entropy-coeff", short_number(defaults.entropy_coeff), "entropy bonus weight");
   cli.flag("normalize-advantage", defaults.normalize_advantage ? "1" : "0",
            "divide advantages by their batch standard deviation", true);
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);

@@ -7,9 +7,16 @@
 using namespace lookaround;
 
 int main(int argc, char** argv) {
-  const examples::ExampleSizes full{1024, 64, 96, 10, 5, 5, 32};
+  // 8 phase-2 epochs (scenes: 5): on objects the policy's lead over random motion grows late;
+  // measured from the same one-view model and branch (seed 1), lookaround went 24.31 -> 22.95
+  // from 5 to 8 epochs while rnd-actions went 25.00 -> 24.60.
+  const examples::ExampleSizes full{1024, 64, 96, 10, 8, 8, 32};
   const examples::ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
+  // The paper's reward sidekick on ModelNet keeps 6 views and suppresses a radius of 2 (SUN360:
+  // 4 and 1, the defaults).
+  defaults.reward_sidekick.keep = 6;
+  defaults.reward_sidekick.neighbourhood = 2;
   return examples::run_example<modelnet>(
       argc, argv, "modelnet",
       "Trains one-view, rnd-actions and lookaround on procedural objects of the training\n"
