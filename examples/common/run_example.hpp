@@ -41,13 +41,6 @@ Dataset<G> load_dataset(const fs::path& path) {
   return load_native<G>(path);
 }
 
-/// A default value as the help shows it: 0.001 as "0.001", not "0.001000".
-inline std::string short_number(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", x);
-  return buf;
-}
-
 /// Sizes of a default and a --quick run.
 struct ExampleSizes {
   std::size_t train, val, test;
@@ -80,14 +73,18 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
                sizes(full.lookaround_epochs, quick.lookaround_epochs));
   cli.flag("warmup-epochs", std::to_string(defaults.warmup_epochs),
            "lookaround epochs of random motion before the policy acts");
-  cli.flag("policy-lr", short_number(defaults.policy_lr), "learning rate of ACT and the critic");
-  cli.flag("reward-scale", short_number(defaults.reward_scale), "scale of the -error reward");
+  cli.flag("policy-lr", evaluation::detail::number(defaults.policy_lr, "%g"),
+           "learning rate of ACT and the critic");
+  cli.flag("reward-scale", evaluation::detail::number(defaults.reward_scale, "%g"),
+           "scale of the -error reward");
   cli.flag("reward",
            defaults.reward_signal == training::RewardSignal::final_error ? "final" : "reduction",
            "what the policy is rewarded for: final (-error after the last glimpse, published) or "
            "reduction (each motion's error reduction)");
-  cli.flag("lr", short_number(defaults.lr), "phase-2 learning rate (published 1e-4)");
-  cli.flag("entropy-coeff", short_number(defaults.entropy_coeff), "entropy bonus weight");
+  cli.flag("lr", evaluation::detail::number(defaults.lr, "%g"),
+           "phase-2 learning rate (published 1e-4)");
+  cli.flag("entropy-coeff", evaluation::detail::number(defaults.entropy_coeff, "%g"),
+           "entropy bonus weight");
   cli.flag("normalize-advantage", defaults.normalize_advantage ? "1" : "0",
            "divide advantages by their batch standard deviation", true);
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);

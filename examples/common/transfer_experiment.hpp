@@ -85,9 +85,8 @@ inline std::string transfer_markdown(
     out << "| " << name << " |";
     for (const auto& c : columns) {
       const auto it = scores.find(c.first);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.2f", it == scores.end() ? 0.0 : it->second);
-      out << ' ' << (it == scores.end() ? std::string("-") : std::string(buf)) << " |";
+      out << ' ' << (it == scores.end() ? std::string("-") : evaluation::detail::number(it->second))
+          << " |";
     }
     out << '\n';
   }
@@ -113,13 +112,8 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
     std::fprintf(stderr, "transfer: no labelled tasks or no test viewgrids; skipped\n");
     return {};
   }
-  if constexpr (requires {
-                  ex.spl_reward_model();
-                  ex.spl_demo_model();
-                }) {
-    if (ex.spl_reward_model()) extra.emplace_back("lookaround+spl-reward", ex.spl_reward_model());
-    if (ex.spl_demo_model()) extra.emplace_back("lookaround+spl-demo", ex.spl_demo_model());
-  }
+  if (ex.spl_reward_model()) extra.emplace_back(spl_reward, ex.spl_reward_model());
+  if (ex.spl_demo_model()) extra.emplace_back(spl_demo, ex.spl_demo_model());
   auto say = [&](const char* what, double sec) {
     if (s.progress) std::fprintf(stderr, "transfer: %-28s %.0f s\n", what, sec);
   };
@@ -242,13 +236,15 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   std::cout << '\n' << md.str();
   std::ofstream(s.out / "transfer.md") << md.str();
   std::ofstream json(s.out / "transfer.json");
-  json << "{\n  \"dataset\": \"" << s.name << "\",\n  \"glimpses\": " << T
-       << ",\n  \"methods\": [\n";
+  json << "{\n  \"dataset\": " << evaluation::detail::json_string(s.name)
+       << ",\n  \"glimpses\": " << T << ",\n  \"methods\": [\n";
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    json << "    {\"name\": \"" << rows[k].first << "\", \"scores\": {";
+    json << "    {\"name\": " << evaluation::detail::json_string(rows[k].first)
+         << ", \"scores\": {";
     bool first = true;
     for (const auto& [name, v] : rows[k].second) {
-      json << (first ? "" : ", ") << '"' << name << "\": " << evaluation::detail::json_number(v);
+      json << (first ? "" : ", ") << evaluation::detail::json_string(name) << ": "
+           << evaluation::detail::json_number(v);
       first = false;
     }
     json << "}}" << (k + 1 < rows.size() ? "," : "") << '\n';
