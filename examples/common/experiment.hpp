@@ -1,7 +1,7 @@
 // The paper's main experiment over any geometry: pretrain the one-view model, train rnd-actions,
-// lookaround and lookaround+spl (both sidekicks) from it, evaluate every baseline on the test split
-// from every start view, and write the run folder (tables, JSON, CSV, plots, pictures,
-// checkpoints).
+// the heuristic baselines' models, lookaround and lookaround+spl (both sidekicks) from it, evaluate
+// every method on the test split from every start view, and write the run folder (tables, JSON,
+// CSV, plots, pictures, checkpoints).
 #pragma once
 
 #include <chrono>
@@ -24,6 +24,7 @@
 #include <lookaround/sidekicks/reward_sidekick.hpp>
 #include <lookaround/sidekicks/sidekick_pictures.hpp>
 #include <lookaround/training/trainer.hpp>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -59,6 +60,11 @@ struct ExperimentSettings {
   std::size_t max_test_items = 0;
   int episode_pictures = 4;
   bool sidekicks = true;  ///< also train lookaround+spl with each sidekick
+  /// large-action, peek-saliency and horizon-sweep each train their own model end to end with
+  /// their own motions (as rnd-actions does with random ones, and the published code's
+  /// demo-actions with the demonstrations), so a baseline is not judged on a model that never saw
+  /// its trajectories. Off: they all run on the rnd-actions model.
+  bool own_baseline_models = true;
   sidekicks::RewardSidekickOptions reward_sidekick;
   sidekicks::DemonstrationOptions demonstration = default_demonstration();
 
@@ -103,12 +109,12 @@ class Experiment {
     load_best(one_view_, t.best_checkpoint());
   }
 
-  /// Phase 2 with random motions: the rnd-actions model (also the heuristics' model). Its state
-  /// after warmup_epochs epochs is the branch point of the learned methods.
+  /// Phase 2 with random motions: the rnd-actions model. Its state after warmup_epochs epochs is
+  /// the branch point of every other phase-2 model.
   void train_rnd_actions(const Dataset<G>& data) {
     rnd_ = one_view_;
-    auto o = base_options("rnd_actions");
     seconds_["rnd-actions"] = timed([&] {
+      auto o = base_options("rnd_actions");
       o.epochs = std::min(s_.warmup_epochs, s_.rnd_epochs);
       if (o.epochs > 0) {
         training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
@@ -118,15 +124,28 @@ class Experiment {
         fs::copy_file(t.last_checkpoint(), branch_, fs::copy_options::overwrite_existing);
         rnd_curve_ = val_curve(t.history());
       }
-      o.epochs = s_.rnd_epochs;
-      training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
-      if (!branch_.empty()) t.resume(branch_);
-      t.fit(data);
-      // This trainer's history holds only the epochs after the branch.
-      for (const auto& r : t.history()) rnd_curve_.push_back(1000 * r.val_error);
-      load_best(rnd_, t.best_checkpoint());
+      // The trainer's history holds only the epochs after the branch.
+      for (double v : fit_fixed(data, o, rnd_, policies::RandomPolicy{}, false))
+        rnd_curve_.push_back(v);
     });
     curves_.push_back({"rnd-actions", rnd_curve_});
+  }
+
+  /// The heuristic baselines' own models (own_baseline_models): each trained end to end with its
+  /// own motions from the branch point for as many epochs as rnd-actions.
+  void train_baselines(const Dataset<G>& data) {
+    if (!s_.own_baseline_models) return;
+    const auto mean = data.mean();
+    auto train = [&](const std::string& name, auto policy) {
+      Model& m = baselines_[name];
+      std::string label = name;
+      for (char& ch : label)
+        if (ch == '-') ch = '_';
+      seconds_[name] = timed([&] { fit_fixed(data, base_options(label), m, policy, true); });
+    };
+    train("large-action", policies::LargeActionPolicy{});
+    train("peek-saliency", policies::PeekSaliencyPolicy({mean.begin(), mean.end()}));
+    train("horizon-sweep", policies::HorizonSweepPolicy{});
   }
 
   /// Phase 2 with the learned policy: lookaround.
@@ -213,14 +232,18 @@ class Experiment {
         [&] { return evaluation::evaluate(one_view_, test, mean, policies::RandomPolicy{}, one); });
     run("rnd-actions",
         [&] { return evaluation::evaluate(rnd_, test, mean, policies::RandomPolicy{}, eo); });
-    run("large-action",
-        [&] { return evaluation::evaluate(rnd_, test, mean, policies::LargeActionPolicy{}, eo); });
+    run("large-action", [&] {
+      return evaluation::evaluate(baseline("large-action"), test, mean,
+                                  policies::LargeActionPolicy{}, eo);
+    });
     run("peek-saliency", [&] {
-      return evaluation::evaluate(rnd_, test, mean,
+      return evaluation::evaluate(baseline("peek-saliency"), test, mean,
                                   policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), eo);
     });
-    run("horizon-sweep",
-        [&] { return evaluation::evaluate(rnd_, test, mean, policies::HorizonSweepPolicy{}, eo); });
+    run("horizon-sweep", [&] {
+      return evaluation::evaluate(baseline("horizon-sweep"), test, mean,
+                                  policies::HorizonSweepPolicy{}, eo);
+    });
     policies::LearnedPolicy learned;
     learned.greedy = s_.greedy;
     run("lookaround", [&] { return evaluation::evaluate(lookaround_, test, mean, learned, eo); });
@@ -249,6 +272,12 @@ class Experiment {
 
   Model& one_view() { return one_view_; }
   Model& rnd_actions() { return rnd_; }
+  /// The model a heuristic baseline (by its row's name) is evaluated with: its own, or
+  /// rnd-actions'.
+  Model& baseline(const std::string& name) {
+    const auto it = baselines_.find(name);
+    return it == baselines_.end() ? rnd_ : it->second;
+  }
   Model& lookaround() { return lookaround_; }
   /// The lookaround+spl models, null until train_sidekicks() ran.
   Model* spl_reward_model() { return spl_reward_ ? &*spl_reward_ : nullptr; }
@@ -275,6 +304,26 @@ class Experiment {
     const auto c = training::load_checkpoint<float>(ck, training::checkpoint_shape<G, A, float>());
     training::restore_tensors(m.parameters(), c);
     training::restore_tensors(m.buffers(), c);
+  }
+
+  /// Trains `model` with a fixed exploration policy from the branch point (from the one-view model
+  /// when there is none) up to rnd_epochs and loads its best epoch; returns the validation errors
+  /// x1000 of the epochs it trained. `new_best`: the branch's validation error (measured with
+  /// random motions) does not count as this policy's best.
+  template <class Policy>
+  std::vector<double> fit_fixed(const Dataset<G>& data, training::TrainOptions o, Model& model,
+                                Policy policy, bool new_best) {
+    model = one_view_;
+    o.epochs = s_.rnd_epochs;
+    training::Trainer<G, A, float, Policy> t(model, o, std::move(policy));
+    if (!branch_.empty()) {
+      t.resume(branch_);
+      if (new_best) t.reset_best();
+    }
+    t.fit(data);
+    // No epoch after the branch (rnd_epochs <= warmup_epochs): the model is the branch's.
+    if (!t.history().empty()) load_best(model, t.best_checkpoint());
+    return val_curve(t.history());
   }
 
   /// Trains `model` with the learned policy and the given hooks from the branch point (the
@@ -325,6 +374,7 @@ class Experiment {
   ExperimentSettings s_;
   Model one_view_, rnd_, lookaround_;
   std::optional<Model> spl_reward_, spl_demo_;
+  std::map<std::string, Model> baselines_;  ///< the heuristics' own models, by row name
   fs::path branch_;  ///< the rnd-actions checkpoint the learned methods start from
   int branch_epochs_ = 0;
   std::vector<double> rnd_curve_;

@@ -67,7 +67,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   cli.flag("one-view-epochs", "",
            "epochs of one-view pretraining" + sizes(full.one_view_epochs, quick.one_view_epochs));
   cli.flag("rnd-epochs", "",
-           "epochs of rnd-actions training" + sizes(full.rnd_epochs, quick.rnd_epochs));
+           "epochs of rnd-actions training (and of each heuristic's own model)" +
+               sizes(full.rnd_epochs, quick.rnd_epochs));
   cli.flag("lookaround-epochs", "",
            "epochs of lookaround and lookaround+spl training, the shared warm-up included" +
                sizes(full.lookaround_epochs, quick.lookaround_epochs));
@@ -89,6 +90,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
            "divide advantages by their batch standard deviation", true);
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);
   cli.flag("no-sidekicks", "0", "skip lookaround+spl (the reward and demonstration sidekicks)",
+           true);
+  cli.flag("shared-baseline-model", defaults.own_baseline_models ? "0" : "1",
+           "large-action, peek-saliency and horizon-sweep run on the rnd-actions model instead of "
+           "each training its own with its motions",
            true);
   cli.flag("no-transfer", "0", "skip the transfer tasks (the paper's Table 1)", true);
   cli.flag("threads", "2", "worker threads");
@@ -127,6 +132,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.greedy = !cli.on("sampled");
     s.progress = !cli.on("quiet");
     s.sidekicks = !cli.on("no-sidekicks");
+    s.own_baseline_models = !cli.on("shared-baseline-model");
     if (q) s.episode_pictures = 2;
 
     const std::size_t train =
@@ -155,6 +161,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     Experiment<G> ex(s);
     ex.train_one_view(data.train);
     ex.train_rnd_actions(data.train);
+    ex.train_baselines(data.train);
     ex.train_lookaround(data.train);
     if (s.sidekicks) ex.train_sidekicks(data.train);
     ex.write_convergence();

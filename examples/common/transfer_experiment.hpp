@@ -166,11 +166,12 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   row("one-view", [&] { return scores(ex.one_view(), policies::RandomPolicy{}, 1, true, true); });
   row("rnd-actions",
       [&] { return scores(ex.rnd_actions(), policies::RandomPolicy{}, T, true, true); });
-  row("large-action",
-      [&] { return scores(ex.rnd_actions(), policies::LargeActionPolicy{}, T, true, true); });
+  row("large-action", [&] {
+    return scores(ex.baseline("large-action"), policies::LargeActionPolicy{}, T, true, true);
+  });
   row("peek-saliency", [&] {
-    return scores(ex.rnd_actions(), policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), T,
-                  true, true);
+    return scores(ex.baseline("peek-saliency"),
+                  policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), T, true, true);
   });
 
   // supervised: one policy per task, trained with that task's reward; its row takes each
