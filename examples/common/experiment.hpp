@@ -1,7 +1,7 @@
-// The paper's main experiment over any geometry: pretrain the one-view model, train rnd-actions,
-// the heuristic baselines' models, lookaround and lookaround+spl (both sidekicks) from it, evaluate
-// every method on the test split from every start view, and write the run folder (tables, JSON,
-// CSV, plots, pictures, checkpoints).
+// The paper's main experiment over any geometry: pretrain the one-view model, train rnd-actions
+// (and optionally each heuristic baseline's own model), lookaround and lookaround+spl (both
+// sidekicks) from it, evaluate every method on the test split from every start view, and write
+// the run folder (tables, JSON, CSV, plots, pictures, checkpoints).
 #pragma once
 
 #include <chrono>
@@ -60,11 +60,12 @@ struct ExperimentSettings {
   std::size_t max_test_items = 0;
   int episode_pictures = 4;
   bool sidekicks = true;  ///< also train lookaround+spl with each sidekick
-  /// large-action, peek-saliency and horizon-sweep each train their own model end to end with
+  /// On: large-action, peek-saliency and horizon-sweep each train their own model end to end with
   /// their own motions (as rnd-actions does with random ones, and the published code's
-  /// demo-actions with the demonstrations), so a baseline is not judged on a model that never saw
-  /// its trajectories. Off: they all run on the rnd-actions model.
-  bool own_baseline_models = true;
+  /// demo-actions with the demonstrations), so no baseline is judged on a model that never saw its
+  /// trajectories. Off (the prototype's protocol, DESIGN.md section 10): they run on the
+  /// rnd-actions model, so the rows differ only in the motions. Measured in README.md.
+  bool own_baseline_models = false;
   sidekicks::RewardSidekickOptions reward_sidekick;
   sidekicks::DemonstrationOptions demonstration = default_demonstration();
 

@@ -91,9 +91,9 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);
   cli.flag("no-sidekicks", "0", "skip lookaround+spl (the reward and demonstration sidekicks)",
            true);
-  cli.flag("shared-baseline-model", defaults.own_baseline_models ? "0" : "1",
-           "large-action, peek-saliency and horizon-sweep run on the rnd-actions model instead of "
-           "each training its own with its motions",
+  cli.flag("own-baseline-models", defaults.own_baseline_models ? "1" : "0",
+           "large-action, peek-saliency and horizon-sweep each train their own model with their "
+           "motions instead of running on the rnd-actions model",
            true);
   cli.flag("no-transfer", "0", "skip the transfer tasks (the paper's Table 1)", true);
   cli.flag("threads", "2", "worker threads");
@@ -132,7 +132,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.greedy = !cli.on("sampled");
     s.progress = !cli.on("quiet");
     s.sidekicks = !cli.on("no-sidekicks");
-    s.own_baseline_models = !cli.on("shared-baseline-model");
+    s.own_baseline_models = cli.on("own-baseline-models");
     if (q) s.episode_pictures = 2;
 
     const std::size_t train =

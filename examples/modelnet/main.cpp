@@ -19,10 +19,10 @@ int main(int argc, char** argv) {
   defaults.reward_sidekick.neighbourhood = 2;
   return examples::run_example<modelnet>(
       argc, argv, "modelnet",
-      "Trains one-view, rnd-actions, each heuristic baseline's own model, lookaround and\n"
-      "lookaround+spl on procedural objects of the training categories, evaluates every method\n"
-      "on objects of held-out categories from every start view (the paper's ModelNet protocol),\n"
-      "then the transfer tasks. Without --data it uses procedural objects.",
+      "Trains one-view, rnd-actions, lookaround and lookaround+spl on procedural objects of\n"
+      "the training categories, evaluates every baseline on objects of held-out categories\n"
+      "from every start view (the paper's ModelNet protocol), then the transfer tasks.\n"
+      "Without --data it uses procedural objects.",
       full, quick, defaults,
       [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed) {
         ObjectDatasetOptions seen;

@@ -10,9 +10,8 @@ int main(int argc, char** argv) {
   examples::ExperimentSettings defaults;
   return examples::run_example<sun360>(
       argc, argv, "sun360",
-      "Trains one-view, rnd-actions, each heuristic baseline's own model, lookaround and\n"
-      "lookaround+spl on 360-degree scenes, evaluates every method from every start view,\n"
-      "then the transfer tasks.\n"
+      "Trains one-view, rnd-actions, lookaround and lookaround+spl on 360-degree scenes,\n"
+      "evaluates every baseline from every start view, then the transfer tasks.\n"
       "Without --data it uses the library's procedural scenes.",
       full, quick, defaults, examples::procedural_scenes<sun360>("procedural scenes"));
 }
