@@ -9,3 +9,12 @@ foreach(example sun360 modelnet)
     set_tests_properties(examples.${example}_quick PROPERTIES LABELS smoke TIMEOUT 600)
   endif()
 endforeach()
+
+# The heuristics' own models (--own-baseline-models) on the scenes example.
+if(TARGET lookaround_sun360)
+  add_test(NAME examples.sun360_own_models_quick
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_own_models -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_own_models.cmake)
+  set_tests_properties(examples.sun360_own_models_quick PROPERTIES LABELS smoke TIMEOUT 600)
+endif()

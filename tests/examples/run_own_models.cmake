@@ -1,0 +1,25 @@
+# Runs an example with --quick --own-baseline-models (two rnd-actions epochs, so the heuristics'
+# models train one epoch past the branch) and checks that each heuristic trained its own model.
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${PROGRAM} --quick --quiet --own-baseline-models --rnd-epochs 2
+                        --no-sidekicks --no-transfer --out ${OUT}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${PROGRAM} --own-baseline-models failed (${rc}):\n${stdout}\n${stderr}")
+endif()
+foreach(method large-action peek-saliency horizon-sweep)
+  if(NOT stdout MATCHES "\\| ${method} \\| [0-9]")
+    message(FATAL_ERROR "the results table has no row for ${method}:\n${stdout}")
+  endif()
+  string(REPLACE "-" "_" label ${method})
+  foreach(f ${label}.csv ${label}_best.ckpt)
+    if(NOT EXISTS ${OUT}/${f})
+      message(FATAL_ERROR "--own-baseline-models: the run folder lacks ${f}")
+    endif()
+  endforeach()
+  file(STRINGS ${OUT}/${label}.csv rows)
+  list(LENGTH rows n)
+  if(NOT n EQUAL 2)
+    message(FATAL_ERROR "${label}.csv: expected a header and one epoch, got ${n} lines")
+  endif()
+endforeach()
