@@ -136,17 +136,11 @@ class Experiment {
   /// own motions from the branch point for as many epochs as rnd-actions.
   void train_baselines(const Dataset<G>& data) {
     if (!s_.own_baseline_models) return;
-    const auto mean = data.mean();
-    auto train = [&](const std::string& name, auto policy) {
+    for_each_heuristic(data.mean(), [&](const std::string& name, auto policy) {
       Model& m = baselines_[name];
-      std::string label = name;
-      for (char& ch : label)
-        if (ch == '-') ch = '_';
-      seconds_[name] = timed([&] { fit_fixed(data, base_options(label), m, policy, true); });
-    };
-    train("large-action", policies::LargeActionPolicy{});
-    train("peek-saliency", policies::PeekSaliencyPolicy({mean.begin(), mean.end()}));
-    train("horizon-sweep", policies::HorizonSweepPolicy{});
+      seconds_[name] =
+          timed([&] { fit_fixed(data, base_options(stage_label(name)), m, policy, true); });
+    });
   }
 
   /// Phase 2 with the learned policy: lookaround.
@@ -233,17 +227,8 @@ class Experiment {
         [&] { return evaluation::evaluate(one_view_, test, mean, policies::RandomPolicy{}, one); });
     run("rnd-actions",
         [&] { return evaluation::evaluate(rnd_, test, mean, policies::RandomPolicy{}, eo); });
-    run("large-action", [&] {
-      return evaluation::evaluate(baseline("large-action"), test, mean,
-                                  policies::LargeActionPolicy{}, eo);
-    });
-    run("peek-saliency", [&] {
-      return evaluation::evaluate(baseline("peek-saliency"), test, mean,
-                                  policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), eo);
-    });
-    run("horizon-sweep", [&] {
-      return evaluation::evaluate(baseline("horizon-sweep"), test, mean,
-                                  policies::HorizonSweepPolicy{}, eo);
+    for_each_heuristic(mean, [&](const std::string& name, auto policy) {
+      run(name, [&] { return evaluation::evaluate(baseline(name), test, mean, policy, eo); });
     });
     policies::LearnedPolicy learned;
     learned.greedy = s_.greedy;
@@ -301,6 +286,19 @@ class Experiment {
     o.progress = s_.progress;
     return o;
   }
+  /// The heuristic baselines in table order, each with its policy: f(row name, policy).
+  template <class F>
+  static void for_each_heuristic(const std::array<double, G::channels>& mean, F&& f) {
+    f("large-action", policies::LargeActionPolicy{});
+    f("peek-saliency", policies::PeekSaliencyPolicy({mean.begin(), mean.end()}));
+    f("horizon-sweep", policies::HorizonSweepPolicy{});
+  }
+  /// A method's row name as a file-name stem: "lookaround+spl-demo" -> "lookaround_spl_demo".
+  static std::string stage_label(std::string name) {
+    for (char& ch : name)
+      if (ch == '+' || ch == '-') ch = '_';
+    return name;
+  }
   static void load_best(Model& m, const fs::path& ck) {
     const auto c = training::load_checkpoint<float>(ck, training::checkpoint_shape<G, A, float>());
     training::restore_tensors(m.parameters(), c);
@@ -333,10 +331,7 @@ class Experiment {
   void train_learned(const Dataset<G>& data, const std::string& name, Model& model, Reward reward,
                      Imitate imitate) {
     model = one_view_;
-    std::string label = name;
-    for (char& ch : label)
-      if (ch == '+' || ch == '-') ch = '_';
-    auto o = base_options(label);
+    auto o = base_options(stage_label(name));
     o.epochs = learned_epochs();  // one past the branch at least
     o.policy_lr = s_.policy_lr;
     o.loss.reward_scale = s_.reward_scale;
