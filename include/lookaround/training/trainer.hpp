@@ -4,6 +4,7 @@
 // parameters (policy classes), so `rnd-actions`, `lookaround` and `lookaround+spl` share it.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -34,6 +35,11 @@ struct TrainOptions {
   LossOptions loss;
   std::uint64_t seed = 1;
   std::size_t max_val_items = 0;  ///< validate on at most this many viewgrids (0 = all)
+  /// Validation episodes per viewgrid: 1 = one seeded start each, k > 1 = k seeded starts, 0 =
+  /// every allowed start view (the evaluator's protocol at N*M times the cost). With one start,
+  /// 64 scenes' mean moved by ~0.3 x1000 between two equally good policies (measured): as much
+  /// as the gaps the best epoch is chosen on.
+  int val_starts = 1;
   /// Phase 2 curriculum: the first this many epochs move at random (DECODE and the LSTM learn to
   /// use several glimpses, the critic its values) before the learned policy takes over; without
   /// it the policy can settle on motions that only look better to an untrained decoder.
@@ -75,6 +81,13 @@ class Trainer {
     if (o_.episode_length < 1) throw std::invalid_argument("Trainer: episode_length must be >= 1");
     if (o_.batch_size < 2)
       throw std::invalid_argument("Trainer: batch_size must be >= 2 (BatchNorm)");
+    if (o_.val_starts < 0)
+      throw std::invalid_argument("Trainer: val_starts must be >= 0 (0 = every start view), got " +
+                                  std::to_string(o_.val_starts));
+    for (int e : o_.start_elevations)
+      if (e < 0 || e >= G::elevations)
+        throw std::invalid_argument("Trainer: start elevation " + std::to_string(e) +
+                                    " outside 0.." + std::to_string(G::elevations - 1));
     // The demonstration hook owns the cross-entropy scale of its steps.
     if constexpr (Imitate::active) o_.loss.imitation_weight = imitate_.weight();
     const bool phase2 = o_.episode_length > 1 && o_.freeze_sense_fuse;
@@ -156,30 +169,35 @@ class Trainer {
     return s;
   }
 
-  /// Mean final error (with seen views pasted in) over the split, from seeded start views, with
-  /// the model in evaluation mode.
+  /// Mean final error (with seen views pasted in) over the split, from seeded start views (or
+  /// every allowed one, options.val_starts = 0), with the model in evaluation mode.
   double validate(const DatasetSplit<G>& split) {
     model_.set_training(false);
     Rng vrng(o_.seed ^ 0x76616c6964ULL);
     Explore eval = explore_;
     if constexpr (requires { eval.greedy; }) eval.greedy = o_.greedy_validation;
-    NoRewardShaping no_reward;
-    NoImitation no_imitation;
     const std::size_t n =
         o_.max_val_items ? std::min(o_.max_val_items, split.size()) : split.size();
-    double sum = 0;
-    for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(o_.batch_size)) {
-      std::vector<std::size_t> items;
-      for (std::size_t i = lo; i < std::min(n, lo + o_.batch_size); ++i) items.push_back(i);
-      const auto batch = preprocess<S>(split.viewgrids.select(items), mean_);
-      Env env(batch);
-      reset(env, vrng);
-      episode_.run(model_, env, o_.episode_length, eval, no_reward, no_imitation, items, 0, vrng,
-                   false, true);
-      sum += static_cast<double>(episode_.errors.back().sum());
+    // Every allowed start view, or val_starts passes of seeded ones (nullopt: draw them).
+    std::vector<std::optional<GridPosition>> passes;
+    if (o_.val_starts == 0) {
+      for (int e = 0; e < G::elevations; ++e)
+        if (o_.start_elevations.empty() ||
+            std::find(o_.start_elevations.begin(), o_.start_elevations.end(), e) !=
+                o_.start_elevations.end())
+          for (int a = 0; a < G::azimuths; ++a) passes.push_back(GridPosition{e, a});
+    } else {
+      passes.assign(static_cast<std::size_t>(o_.val_starts), std::nullopt);
     }
+    double sum = 0;
+    for (const auto& start : passes)
+      for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(o_.batch_size)) {
+        std::vector<std::size_t> items;
+        for (std::size_t i = lo; i < std::min(n, lo + o_.batch_size); ++i) items.push_back(i);
+        sum += validation_batch(split, items, start, eval, vrng);
+      }
     model_.set_training(true);
-    return n ? sum / static_cast<double>(n) : 0.0;
+    return n ? sum / static_cast<double>(n * passes.size()) : 0.0;
   }
 
   /// Everything needed to continue exactly: model, optimizer, RNG, counters, the data's mean.
@@ -241,6 +259,21 @@ class Trainer {
       s = {o_.start_elevations[uniform_index(rng, o_.start_elevations.size())],
            uniform_int(rng, G::azimuths)};
     env.reset(starts);
+  }
+  // Sum of the final errors of one batch of validation episodes.
+  double validation_batch(const DatasetSplit<G>& split, const std::vector<std::size_t>& items,
+                          const std::optional<GridPosition>& start, Explore& eval, Rng& vrng) {
+    const auto batch = preprocess<S>(split.viewgrids.select(items), mean_);
+    Env env(batch);
+    if (start)
+      env.reset(std::vector<GridPosition>(items.size(), *start));
+    else
+      reset(env, vrng);
+    NoRewardShaping no_reward;
+    NoImitation no_imitation;
+    episode_.run(model_, env, o_.episode_length, eval, no_reward, no_imitation, items, 0, vrng,
+                 false, true);
+    return static_cast<double>(episode_.errors.back().sum());
   }
   void write_outputs(const EpochRecord& r, bool best) {
     if (o_.run_dir.empty()) return;
