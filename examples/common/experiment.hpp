@@ -54,6 +54,9 @@ struct ExperimentSettings {
   training::RewardSignal reward_signal = training::RewardSignal::error_reduction;
   std::vector<int> start_elevations;  ///< training starts (empty: all views)
   std::size_t max_val_items = 0;
+  /// Seeded start views per validation viewgrid (0 = all): with one, two equally good epochs
+  /// differed by ~0.3 x1000 on 64 scenes, as much as the gaps the best epoch is chosen on.
+  int val_starts = 8;
   std::uint64_t seed = 1;
   bool progress = true;
   bool greedy = true;  ///< lookaround acts greedily at test time
@@ -281,6 +284,7 @@ class Experiment {
     o.lr = s_.lr;
     o.seed = s_.seed;
     o.max_val_items = s_.max_val_items;
+    o.val_starts = s_.val_starts;
     o.run_dir = s_.out;
     o.label = label;
     o.progress = s_.progress;

@@ -96,6 +96,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
            "motions instead of running on the rnd-actions model",
            true);
   cli.flag("no-transfer", "0", "skip the transfer tasks (the paper's Table 1)", true);
+  cli.flag("val-starts", std::to_string(defaults.val_starts),
+           "seeded start views per validation viewgrid (0 = every one)");
   cli.flag("threads", "2", "worker threads");
   cli.flag("quiet", "0", "no progress output", true);
   try {
@@ -120,6 +122,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.policy_lr = cli.real("policy-lr");
     s.reward_scale = cli.real("reward-scale");
     s.lr = cli.real("lr");
+    s.val_starts = static_cast<int>(cli.integer("val-starts"));
     if (cli.str("reward") == "final")
       s.reward_signal = training::RewardSignal::final_error;
     else if (cli.str("reward") == "reduction")
