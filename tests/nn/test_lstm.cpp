@@ -207,3 +207,33 @@ TEST_CASE("LSTM matches PyTorch over a 4-step sequence", "[nn][lstm][pytorch]") 
     check_fixture("nn/lstm_published.lkfx", 8, 256, 256, true);
   }
 }
+
+TEST_CASE("LSTM reset_memory re-draws the recurrence and the forget gate only", "[nn][lstm]") {
+  Rng rng(7);
+  const int I = 5, H = 3;
+  nn::LSTM<double> lstm(I, H, "aggregate");
+  lstm.reset_parameters(nn::Init::xavier, rng);
+  lstm.weight_hh().value.setZero();  // what one-glimpse training under weight decay leaves
+  const nn::Tensor<double> ih = lstm.weight_ih().value, b_ih = lstm.bias_ih().value;
+  lstm.reset_memory(nn::Init::xavier, 1.0, rng);
+  const auto& w = lstm.weight_ih().value;
+  // Input, cell and output gates keep their input weights; the forget gate's are new.
+  CHECK(w.topRows(H) == ih.topRows(H));
+  CHECK(w.bottomRows(2 * H) == ih.bottomRows(2 * H));
+  CHECK(w.middleRows(H, H) != ih.middleRows(H, H));
+  CHECK(w.middleRows(H, H).cwiseAbs().maxCoeff() <= std::sqrt(6.0 / (I + 4 * H)));
+  CHECK(lstm.weight_hh().value.cwiseAbs().maxCoeff() > 0);
+  CHECK(lstm.weight_hh().value.cwiseAbs().maxCoeff() <= std::sqrt(6.0 / (H + 4 * H)));
+  for (int j = 0; j < 4 * H; ++j) {
+    const bool forget = j >= H && j < 2 * H;
+    CHECK(lstm.bias_ih().value(0, j) == (forget ? 1.0 : b_ih(0, j)));
+    CHECK(lstm.bias_hh().value(0, j) == 0.0);  // xavier biases are zero
+  }
+  // With zero input and h, the cell keeps sigmoid(1) of itself; i * g = 0.5 * tanh(0) adds 0.
+  nn::LSTM<double>::State prev{nn::Tensor<double>::Zero(1, H), nn::Tensor<double>::Ones(1, H)};
+  nn::LSTM<double>::State next;
+  lstm.forward_step(nn::Tensor<double>::Zero(1, I), prev, next);
+  for (int j = 0; j < H; ++j) CHECK(next.c(0, j) == Approx(1.0 / (1.0 + std::exp(-1.0))));
+  CHECK_THROWS_WITH(lstm.reset_memory(nn::Init::xavier, std::nan(""), rng),
+                    Catch::Contains("aggregate: the forget-gate bias must be finite"));
+}

@@ -94,6 +94,12 @@ class LookAroundModel {
     decode_.reset_parameters(options_.init, rng);
   }
 
+  /// Before training on several glimpses: re-draws the LSTM's recurrent weights and forget gate,
+  /// which one-view pretraining (T = 1) cannot train, with the given forget-gate bias.
+  void reset_memory(double forget_bias, Rng& rng) {
+    lstm_.reset_memory(options_.init, forget_bias, rng);
+  }
+
   /// Training mode uses batch statistics in every BatchNorm; evaluation the running ones.
   void set_training(bool on) {
     fuse_bn_.set_training(on);

@@ -61,6 +61,28 @@ class LSTM {
     }
   }
 
+  /// Re-draws what training on single steps cannot reach — the recurrent weights and the forget
+  /// gate's input weights, as reset_parameters(init) draws them — and sets the forget gate's
+  /// bias to `forget_bias` (in bias_ih; bias_hh's forget part becomes 0). From a zero state one
+  /// step gives them no gradient, so one-glimpse training leaves them as initialised (under
+  /// weight decay, at zero): every unit would then keep half its cell per step. A positive
+  /// forget bias (1 is the usual choice, Gers et al. 2000) makes the cell keep what it saw.
+  void reset_memory(Init init, double forget_bias, Rng& rng) {
+    if (!std::isfinite(forget_bias))
+      throw std::invalid_argument(name_ + ": the forget-gate bias must be finite");
+    const Eigen::Index H = hidden_;
+    const double hh = init == Init::xavier ? std::sqrt(6.0 / (5.0 * hidden_))
+                                           : 1.0 / std::sqrt(static_cast<double>(hidden_));
+    const double ih = init == Init::xavier ? std::sqrt(6.0 / (in_ + 4.0 * hidden_))
+                                           : 1.0 / std::sqrt(static_cast<double>(hidden_));
+    fill_uniform(weight_hh_.value, hh, rng);
+    Tensor<S> forget_rows(H, in_);
+    fill_uniform(forget_rows, ih, rng);
+    weight_ih_.value.middleRows(H, H) = forget_rows;
+    bias_ih_.value.middleCols(H, H).setConstant(static_cast<S>(forget_bias));
+    bias_hh_.value.middleCols(H, H).setZero();
+  }
+
   /// The zero state PyTorch starts from when no state is given.
   State zero_state(Eigen::Index batch) const {
     return {Tensor<S>::Zero(batch, hidden_), Tensor<S>::Zero(batch, hidden_)};

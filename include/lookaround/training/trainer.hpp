@@ -44,6 +44,11 @@ struct TrainOptions {
   /// use several glimpses, the critic its values) before the learned policy takes over; without
   /// it the policy can settle on motions that only look better to an untrained decoder.
   int random_warmup_epochs = 0;
+  /// A fresh phase 2 (T > 1, no epochs done) first re-draws the LSTM's recurrent weights and
+  /// forget gate with this forget-gate bias (empty: keeps them, as published). One-view
+  /// pretraining gives them no gradient and weight decay takes them to zero, so every unit
+  /// starts phase 2 keeping half its cell per glimpse and the first glimpses fade.
+  std::optional<double> memory_forget_bias;
   /// Elevations episodes may start at (empty: any view); azimuths are always uniform.
   std::vector<int> start_elevations;
   bool greedy_validation = false;
@@ -116,6 +121,8 @@ class Trainer {
     if (data.train.size() < static_cast<std::size_t>(o_.batch_size))
       throw std::invalid_argument("Trainer: the training split has fewer viewgrids than a batch");
     mean_ = data.mean();
+    if (o_.memory_forget_bias && o_.episode_length > 1 && epochs_done_ == 0 && iterations_ == 0)
+      model_.reset_memory(*o_.memory_forget_bias, rng_);
     const long batches = static_cast<long>(data.train.size()) / o_.batch_size;
     Progress progress(o_.label, batches * (o_.epochs - epochs_done_), o_.progress);
     long done = 0;
