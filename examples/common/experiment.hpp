@@ -57,6 +57,10 @@ struct ExperimentSettings {
   /// Seeded start views per validation viewgrid (0 = all): with one, two equally good epochs
   /// differed by ~0.3 x1000 on 64 scenes, as much as the gaps the best epoch is chosen on.
   int val_starts = 8;
+  /// Forget-gate bias the LSTM starts phase 2 with (empty: keep one-view's, as published). One
+  /// view gives the recurrence no gradient, so it arrives zeroed and each unit keeps half its
+  /// cell per glimpse; measured on scenes (seed 1) the reset took rnd-actions 12.59 -> 12.31.
+  std::optional<double> memory_forget_bias = 1.0;
   std::uint64_t seed = 1;
   bool progress = true;
   bool greedy = true;  ///< lookaround acts greedily at test time
@@ -285,6 +289,7 @@ class Experiment {
     o.seed = s_.seed;
     o.max_val_items = s_.max_val_items;
     o.val_starts = s_.val_starts;
+    o.memory_forget_bias = s_.memory_forget_bias;
     o.run_dir = s_.out;
     o.label = label;
     o.progress = s_.progress;

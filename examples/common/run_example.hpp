@@ -98,6 +98,11 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   cli.flag("no-transfer", "0", "skip the transfer tasks (the paper's Table 1)", true);
   cli.flag("val-starts", std::to_string(defaults.val_starts),
            "seeded start views per validation viewgrid (0 = every one)");
+  cli.flag("forget-bias",
+           defaults.memory_forget_bias
+               ? evaluation::detail::number(*defaults.memory_forget_bias, "%g")
+               : "off",
+           "forget-gate bias the LSTM's re-drawn memory starts phase 2 with, or off (published)");
   cli.flag("threads", "2", "worker threads");
   cli.flag("quiet", "0", "no progress output", true);
   try {
@@ -123,6 +128,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.reward_scale = cli.real("reward-scale");
     s.lr = cli.real("lr");
     s.val_starts = static_cast<int>(cli.integer("val-starts"));
+    if (cli.str("forget-bias") == "off")
+      s.memory_forget_bias.reset();
+    else
+      s.memory_forget_bias = cli.real("forget-bias");
     if (cli.str("reward") == "final")
       s.reward_signal = training::RewardSignal::final_error;
     else if (cli.str("reward") == "reduction")
