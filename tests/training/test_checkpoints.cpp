@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 #include <lookaround/agent/agent.hpp>
-#include <lookaround/scenes/scene_dataset.hpp>
 #include <lookaround/training/trainer.hpp>
+#include <support/scene_splits.hpp>
 
 using namespace lookaround;
 namespace fs = std::filesystem;
@@ -18,15 +18,6 @@ fs::path scratch_dir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-Dataset<G> small_scenes() {
-  SceneDatasetOptions so;
-  so.train = 64;
-  so.val = 16;
-  so.test = 0;
-  so.seed = 3;
-  return make_scene_dataset<G>(so);
 }
 
 training::TrainOptions options(const fs::path& dir, int epochs) {
@@ -44,7 +35,7 @@ training::TrainOptions options(const fs::path& dir, int epochs) {
 
 TEST_CASE("save -> load gives identical predictions through the Agent", "[training][checkpoint]") {
   const auto dir = scratch_dir("roundtrip");
-  const auto data = small_scenes();
+  const auto data = testing::scene_splits<G>(64, 16, 3);
   Model m;
   Rng rng(1);
   m.reset_parameters(rng);
@@ -124,7 +115,7 @@ TEST_CASE("bad checkpoints fail with an error that names the problem", "[trainin
 
 TEST_CASE("same seed gives bit-identical metrics and resume gives the uninterrupted run",
           "[training][checkpoint]") {
-  const auto data = small_scenes();
+  const auto data = testing::scene_splits<G>(64, 16, 3);
   auto run = [&](const fs::path& dir, int epochs, bool resume) {
     Model m;
     Rng rng(9);

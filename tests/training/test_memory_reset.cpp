@@ -1,8 +1,8 @@
 // The trainer's memory reset: a fresh phase 2 re-draws the LSTM's recurrence, a resumed one not.
 #include <catch2/catch.hpp>
 #include <filesystem>
-#include <lookaround/scenes/scene_dataset.hpp>
 #include <lookaround/training/trainer.hpp>
+#include <support/scene_splits.hpp>
 
 using namespace lookaround;
 namespace fs = std::filesystem;
@@ -10,15 +10,6 @@ namespace fs = std::filesystem;
 namespace memory_reset_test {
 using G = Geometry<4, 8, 8, 8, 3>;
 using Model = model::LookAroundModel<G, paper_actions, float>;
-
-Dataset<G> memory_scenes() {
-  SceneDatasetOptions so;
-  so.train = 16;
-  so.val = 8;
-  so.test = 0;
-  so.seed = 6;
-  return make_scene_dataset<G>(so);
-}
 
 training::TrainOptions memory_options(std::optional<double> forget_bias, int T = 3) {
   training::TrainOptions o;
@@ -55,7 +46,7 @@ double forget_bias(Model& m) {
 }
 
 TEST_CASE("a fresh phase 2 starts with a forget-gate bias and a recurrence", "[training]") {
-  const auto data = memory_scenes();
+  const auto data = testing::scene_splits<G>(16, 8, 6);
   Model with = pretrained_like(), without = pretrained_like();
   training::Trainer<G>(with, memory_options(1.0)).fit(data);
   training::Trainer<G>(without, memory_options(std::nullopt)).fit(data);
@@ -71,7 +62,7 @@ TEST_CASE("a fresh phase 2 starts with a forget-gate bias and a recurrence", "[t
 }
 
 TEST_CASE("a resumed phase 2 keeps the memory it was trained with", "[training]") {
-  const auto data = memory_scenes();
+  const auto data = testing::scene_splits<G>(16, 8, 6);
   const fs::path dir = fs::temp_directory_path() / "lookaround_test_memory_reset";
   fs::remove_all(dir);
   auto o = memory_options(1.0);

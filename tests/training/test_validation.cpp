@@ -2,23 +2,14 @@
 #include <catch2/catch.hpp>
 #include <lookaround/evaluation/evaluator.hpp>
 #include <lookaround/policies/large_action_policy.hpp>
-#include <lookaround/scenes/scene_dataset.hpp>
 #include <lookaround/training/trainer.hpp>
+#include <support/scene_splits.hpp>
 
 using namespace lookaround;
 
 namespace validation_test {
 using G = Geometry<4, 8, 8, 8, 3>;
 using Model = model::LookAroundModel<G, paper_actions, float>;
-
-Dataset<G> validation_scenes() {
-  SceneDatasetOptions so;
-  so.train = 16;
-  so.val = 12;  // not a multiple of the batch: the last batch is short
-  so.test = 0;
-  so.seed = 5;
-  return make_scene_dataset<G>(so);
-}
 
 training::TrainOptions options(int val_starts) {
   training::TrainOptions o;
@@ -52,7 +43,7 @@ double evaluator_mean(Model& m, const Dataset<G>& data, Policy policy,
 }
 
 TEST_CASE("validation from every start view is the evaluator's average", "[training]") {
-  const auto data = validation_scenes();
+  const auto data = testing::scene_splits<G>(16, 12, 5);
   Model m;
   Rng rng(4);
   m.reset_parameters(rng);
@@ -78,7 +69,7 @@ TEST_CASE("validation from every start view is the evaluator's average", "[train
 }
 
 TEST_CASE("several seeded starts per viewgrid are the same episodes every time", "[training]") {
-  const auto data = validation_scenes();
+  const auto data = testing::scene_splits<G>(16, 12, 5);
   Model m;
   Rng rng(4);
   m.reset_parameters(rng);
