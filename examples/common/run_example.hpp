@@ -2,6 +2,7 @@
 // a closing summary of wall times. Each example supplies its geometry and how to make its data.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -128,10 +129,17 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.reward_scale = cli.real("reward-scale");
     s.lr = cli.real("lr");
     s.val_starts = static_cast<int>(cli.integer("val-starts"));
+    if (s.val_starts < 0)
+      throw std::invalid_argument("--val-starts must be >= 0 (0 = every start view), got " +
+                                  std::to_string(s.val_starts));
     if (cli.str("forget-bias") == "off")
       s.memory_forget_bias.reset();
     else
       s.memory_forget_bias = cli.real("forget-bias");
+    // Checked here, not when phase 2 starts minutes later.
+    if (s.memory_forget_bias && !std::isfinite(*s.memory_forget_bias))
+      throw std::invalid_argument("--forget-bias must be a finite number or off, got '" +
+                                  cli.str("forget-bias") + "'");
     if (cli.str("reward") == "final")
       s.reward_signal = training::RewardSignal::final_error;
     else if (cli.str("reward") == "reduction")
