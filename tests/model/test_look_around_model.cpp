@@ -45,6 +45,15 @@ double run(TinyModel& m, const Inputs& in, std::vector<TinyModel::StepCache>& ca
 }
 }  // namespace
 
+// Coordinates probed per parameter tensor: under ASan + UBSan every forward pass of the whole
+// model is ~50x slower, and 24 made this one test take 13 minutes of CI there; 4 still runs
+// every layer's backward through every glimpse.
+#ifdef LOOKAROUND_SANITIZED
+constexpr std::size_t whole_model_checks = 4;
+#else
+constexpr std::size_t whole_model_checks = 24;
+#endif
+
 TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
           "[model][gradcheck]") {
   for (bool normalize : {true, false}) {
@@ -73,7 +82,7 @@ TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
         CHECK(p->grad.cwiseAbs().maxCoeff() < 1e-9);
         continue;
       }
-      CHECK(gradient_error(p->value, p->grad, loss, 1e-6, 24) < 1e-5);
+      CHECK(gradient_error(p->value, p->grad, loss, 1e-6, whole_model_checks) < 1e-5);
     }
   }
 }
