@@ -44,8 +44,13 @@ struct ExperimentSettings {
   /// the rnd-actions run after them (a random-motion curriculum, computed once).
   int warmup_epochs = 1;
   double one_view_lr = 1e-3;
-  double lr = 1e-4;         ///< phase 2 (published 1e-4)
-  double policy_lr = 1e-3;  ///< ACT and critic in phase 2
+  /// Phase 2 (published 1e-4; the paper's range is 1e-4 to 3e-3). Phase 2 gets ~160 iterations
+  /// on scenes: at 1e-4 rnd-actions' LSTM never learned to keep a view through sky glimpses
+  /// (large-action rose above one-view); 3e-4 took rnd-actions 12.28 -> 11.57 (scenes, seed 1).
+  double lr = 3e-4;
+  /// ACT and critic in phase 2: with lr 3e-4, 3e-3 took lookaround 9.42 -> 8.92 (1e-2 collapsed
+  /// the policy's entropy and was worse).
+  double policy_lr = 3e-3;
   double reward_scale = 1.0;
   double entropy_coeff = 1e-4;
   bool normalize_advantage = false;
@@ -60,7 +65,9 @@ struct ExperimentSettings {
   /// Forget-gate bias the LSTM starts phase 2 with (empty: keep one-view's, as published). One
   /// view gives the recurrence no gradient, so it arrives zeroed and each unit keeps half its
   /// cell per glimpse; measured on scenes (seed 1) the reset took rnd-actions 12.59 -> 12.31.
-  std::optional<double> memory_forget_bias = 1.0;
+  /// A bias of 3 (keep ~95 % of the cell) came out a little lower than 1 on every row of both
+  /// examples' tables, so it is the default.
+  std::optional<double> memory_forget_bias = 3.0;
   std::uint64_t seed = 1;
   bool progress = true;
   bool greedy = true;  ///< lookaround acts greedily at test time
