@@ -65,8 +65,8 @@ struct ExperimentSettings {
   /// Forget-gate bias the LSTM starts phase 2 with (empty: keep one-view's, as published). One
   /// view gives the recurrence no gradient, so it arrives zeroed and each unit keeps half its
   /// cell per glimpse; measured on scenes (seed 1) the reset took rnd-actions 12.59 -> 12.31.
-  /// A bias of 3 (keep ~95 % of the cell) came out a little lower than 1 on all but one row of both
-  /// examples' tables, so it is the default.
+  /// A bias of 3 (keep ~95 % of the cell) came out a little lower than 1 on all but one row of
+  /// both examples' tables, so it is the default.
   std::optional<double> memory_forget_bias = 3.0;
   std::uint64_t seed = 1;
   bool progress = true;
