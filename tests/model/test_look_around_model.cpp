@@ -45,13 +45,14 @@ double run(TinyModel& m, const Inputs& in, std::vector<TinyModel::StepCache>& ca
 }
 }  // namespace
 
-// Coordinates probed per parameter tensor: under ASan + UBSan every forward pass of the whole
-// model is ~50x slower, and 24 made this one test take 13 minutes of CI there; 4 still runs
-// every layer's backward through every glimpse.
+// Under ASan + UBSan every forward pass of the whole model is ~50x slower, and probing every
+// tensor made this one test take 13 minutes of CI there. The sanitizers need the code paths,
+// not the statistics: one backward pass runs every layer, so there every 4th tensor is probed
+// (still 24 coordinates: with 4, small-gradient tensors such as critic.2.bias fail on noise).
 #ifdef LOOKAROUND_SANITIZED
-constexpr std::size_t whole_model_checks = 4;
+constexpr std::size_t probe_every = 4;
 #else
-constexpr std::size_t whole_model_checks = 24;
+constexpr std::size_t probe_every = 1;
 #endif
 
 TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
@@ -75,6 +76,7 @@ TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
       m.backward_step(caches[t], &in.r_pred[t], &in.r_logits[t], &in.r_value[t], dh, dc);
     std::vector<TinyModel::StepCache> scratch;
     const auto loss = [&] { return run(m, in, scratch); };
+    std::size_t index = 0;
     for (auto* p : m.parameters()) {
       CAPTURE(p->name);
       if (p->name == "fuse.2.bias") {
@@ -82,7 +84,8 @@ TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
         CHECK(p->grad.cwiseAbs().maxCoeff() < 1e-9);
         continue;
       }
-      CHECK(gradient_error(p->value, p->grad, loss, 1e-6, whole_model_checks) < 1e-5);
+      if (index++ % probe_every != 0) continue;
+      CHECK(gradient_error(p->value, p->grad, loss, 1e-6, 24) < 1e-5);
     }
   }
 }
