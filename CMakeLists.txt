@@ -24,7 +24,7 @@ endif()
 if(LOOKAROUND_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
-  # Lets the slowest finite-difference checks probe fewer coordinates under the sanitizers
+  # Lets the slowest finite-difference check probe fewer tensors under the sanitizers
   # (same code paths, ~50x slower per forward pass there).
   add_compile_definitions(LOOKAROUND_SANITIZED=1)
 endif()
