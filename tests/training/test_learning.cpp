@@ -83,12 +83,14 @@ double train_toy(const Dataset<Toy>& data, double* up_probability) {
   o.progress = false;
   training::Trainer<Toy, ToyActions, float> one_view(m, o);
   one_view.fit(data);
-  // Phase 2: two glimpses, SENSE and FUSE frozen. Random motions for the first 8 epochs (the
+  // Phase 2: two glimpses, SENSE and FUSE frozen. Random motions for the first 4 epochs (the
   // decoder learns to use a second glimpse), then the policy; a larger reward scale and policy
-  // learning rate than published so a few hundred iterations suffice.
+  // learning rate than published so about a hundred iterations suffice. (Measured in Release:
+  // 4 + 6 epochs move up with probability 0.996, error 0.011 against random's 0.059; 3 + 5 still
+  // 0.998; 2 + 4 only 0.76. It was 8 + 12, 2x the time, 21x that under the sanitizers.)
   o.episode_length = 2;
-  o.epochs = 20;
-  o.random_warmup_epochs = 8;
+  o.epochs = 10;
+  o.random_warmup_epochs = 4;
   o.policy_lr = 3e-3;
   o.loss.reward_scale = 10.0;
   training::Trainer<Toy, ToyActions, float, Explore> trainer(m, o);
