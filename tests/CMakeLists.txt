@@ -6,8 +6,13 @@ add_library(lookaround_catch_main STATIC catch_main.cpp)
 target_link_libraries(lookaround_catch_main PUBLIC Catch2::Catch2 lookaround::lookaround)
 target_include_directories(lookaround_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 lookaround_warnings(lookaround_catch_main)
-# Catch2's runner needs no speed, and at -O3 it cost 27 s of CPU (17 s at -O1).
+# Catch2's runner needs no speed, and at -O3 it cost 27 s of CPU (17 s at -O1). Nor does it
+# need the sanitizers (they check our code, the tests' code is instrumented): instrumented it
+# cost 56 s of CPU, the longest compile of the sanitizer build but two.
 target_compile_options(lookaround_catch_main PRIVATE -O1)
+if(LOOKAROUND_SANITIZE)
+  target_compile_options(lookaround_catch_main PRIVATE -fno-sanitize=all -g0)
+endif()
 
 # Each test program is compiled as ONE translation unit (a unity build of its folder): most of a
 # test file's compile time went to parsing Catch2, Eigen and the library and to instantiating and
@@ -15,10 +20,16 @@ target_compile_options(lookaround_catch_main PRIVATE -O1)
 # scope, anonymous namespaces included, must differ between the files of one folder.
 option(LOOKAROUND_UNITY_TESTS "Compile each test program as one translation unit" ON)
 
-# lookaround_add_test(name src... [LIBS lib...]): one test program per library folder; each
-# TEST_CASE becomes a CTest. Fixtures live in tests/fixtures/ (LOOKAROUND_FIXTURES_DIR).
+# lookaround_add_test(name src... [LIBS lib...] [COST c]): one test program per library folder;
+# each TEST_CASE becomes a CTest. Fixtures live in tests/fixtures/ (LOOKAROUND_FIXTURES_DIR).
+# COST (CTest's property, default 0): a fresh build directory has no timings yet, so ctest -j
+# starts tests in the order they were defined; programs with minutes-long cases say so, and
+# ctest starts them first instead of leaving one of them running alone at the end.
 function(lookaround_add_test name)
-  cmake_parse_arguments(arg "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(arg "" "COST" "LIBS" ${ARGN})
+  if(NOT DEFINED arg_COST)
+    set(arg_COST 0)
+  endif()
   add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE lookaround_catch_main ${arg_LIBS})
   target_compile_definitions(${name} PRIVATE
@@ -28,7 +39,7 @@ function(lookaround_add_test name)
     set_target_properties(${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   endif()
   set_property(GLOBAL APPEND PROPERTY LOOKAROUND_TEST_TARGETS ${name})
-  catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 900)
+  catch_discover_tests(${name} TEST_PREFIX "${name}." PROPERTIES TIMEOUT 900 COST ${arg_COST})
 endfunction()
 
 # Every folder with a CMakeLists.txt holds the tests of the library folder of the same name.

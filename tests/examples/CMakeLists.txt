@@ -1,12 +1,13 @@
 # Smoke runs of the two examples (--quick): the whole pipeline end to end on procedural data.
-# Labelled "smoke" so the sanitizer run can leave these minutes-long programs out (-LE smoke).
+# Labelled "smoke" so the sanitizer run can leave these minutes-long programs out (-LE smoke);
+# the longest tests of the Release run, so they start first (COST).
 foreach(example sun360 modelnet)
   if(TARGET lookaround_${example})
     set(out ${CMAKE_CURRENT_BINARY_DIR}/${example}_quick)
     add_test(NAME examples.${example}_quick
              COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_${example}> -DOUT=${out}
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_quick.cmake)
-    set_tests_properties(examples.${example}_quick PROPERTIES LABELS smoke TIMEOUT 600)
+    set_tests_properties(examples.${example}_quick PROPERTIES LABELS smoke TIMEOUT 600 COST 90)
   endif()
 endforeach()
 
@@ -16,5 +17,6 @@ if(TARGET lookaround_sun360)
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_own_models -P
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_own_models.cmake)
-  set_tests_properties(examples.sun360_own_models_quick PROPERTIES LABELS smoke TIMEOUT 600)
+  set_tests_properties(examples.sun360_own_models_quick PROPERTIES
+                       LABELS smoke TIMEOUT 600 COST 90)
 endif()
