@@ -7,8 +7,8 @@ target_link_libraries(lookaround_catch_main PUBLIC Catch2::Catch2 lookaround::lo
 target_include_directories(lookaround_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 lookaround_warnings(lookaround_catch_main)
 # Catch2's runner needs no speed, and at -O3 it cost 27 s of CPU (17 s at -O1). Nor does it
-# need the sanitizers (they check our code, the tests' code is instrumented): instrumented it
-# cost 56 s of CPU, the longest compile of the sanitizer build but two.
+# need the sanitizers (they check our code; the tests' code is instrumented): instrumented it
+# cost 56 s of CPU, 15 s without.
 target_compile_options(lookaround_catch_main PRIVATE -O1)
 if(LOOKAROUND_SANITIZE)
   target_compile_options(lookaround_catch_main PRIVATE -fno-sanitize=all -g0)
