@@ -68,26 +68,38 @@ Dataset<Toy> toy_data(std::size_t train, std::size_t val, std::uint64_t seed) {
   return d;
 }
 
-template <class Explore>
-double train_toy(const Dataset<Toy>& data, double* up_probability) {
-  model::LookAroundModel<Toy, ToyActions, float> m;
-  Rng rng(2);
-  m.reset_parameters(rng);
-  // Phase 1, as published: the one-view model.
+using ToyModel = model::LookAroundModel<Toy, ToyActions, float>;
+
+training::TrainOptions toy_options() {
   training::TrainOptions o;
-  o.episode_length = 1;
   o.batch_size = 32;
-  o.epochs = 6;
   o.lr = 1e-3;
   o.start_elevations = {0};
   o.progress = false;
+  return o;
+}
+
+// Phase 1, as published: the one-view model. Trained once; both policies start from it.
+ToyModel toy_one_view(const Dataset<Toy>& data) {
+  ToyModel m;
+  Rng rng(2);
+  m.reset_parameters(rng);
+  auto o = toy_options();
+  o.episode_length = 1;
+  o.epochs = 6;
   training::Trainer<Toy, ToyActions, float> one_view(m, o);
   one_view.fit(data);
+  return m;
+}
+
+template <class Explore>
+double train_toy(ToyModel m, const Dataset<Toy>& data, double* up_probability) {
   // Phase 2: two glimpses, SENSE and FUSE frozen. Random motions for the first 4 epochs (the
   // decoder learns to use a second glimpse), then the policy; a larger reward scale and policy
-  // learning rate than published so about a hundred iterations suffice. (Measured in Release:
-  // 4 + 6 epochs move up with probability 0.996, error 0.011 against random's 0.059; 3 + 5 still
-  // 0.998; 2 + 4 only 0.76. It was 8 + 12, 2x the time, 21x that under the sanitizers.)
+  // learning rate than published so 160 iterations suffice. (Measured in Release: 4 + 6 epochs
+  // move up with probability 0.996, error 0.011 against random's 0.059; 3 + 5 still 0.998;
+  // 2 + 4 only 0.76. 8 + 12 took twice as long, 213 s under the sanitizers.)
+  auto o = toy_options();
   o.episode_length = 2;
   o.epochs = 10;
   o.random_warmup_epochs = 4;
@@ -121,8 +133,9 @@ TEST_CASE("on a toy world the learned policy finds the one informative motion",
           "[training][learning]") {
   const auto data = toy_data(512, 64, 5);
   double up = 0;
-  const double learned = train_toy<policies::LearnedPolicy>(data, &up);
-  const double random = train_toy<policies::RandomPolicy>(data, nullptr);
+  const auto one_view = toy_one_view(data);
+  const double learned = train_toy<policies::LearnedPolicy>(one_view, data, &up);
+  const double random = train_toy<policies::RandomPolicy>(one_view, data, nullptr);
   INFO("probability of moving up " << up << "; error learned " << learned << ", random " << random);
   CHECK(up > 0.8);
   CHECK(learned < random);
