@@ -82,6 +82,11 @@ struct ExperimentSettings {
   bool own_baseline_models = false;
   sidekicks::RewardSidekickOptions reward_sidekick;
   sidekicks::DemonstrationOptions demonstration = default_demonstration();
+  /// t_sup in lookaround+spl-demo's first epoch of its own (-1: T - 1, the published start).
+  int demo_start = -1;
+  /// Epochs per drop of t_sup by one (0: spread so that t_sup reaches 0 within the run; the
+  /// paper drops it every 50 of its ~1000 epochs, a schedule a few-epoch run cannot keep).
+  int demo_drop_every = 0;
 
   static sidekicks::DemonstrationOptions default_demonstration() {
     sidekicks::DemonstrationOptions d;
@@ -188,15 +193,28 @@ class Experiment {
     train_learned(data, spl_reward, *spl_reward_,
                   sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),
                   training::NoImitation{});
-    auto d = s_.demonstration;
-    d.episode_length = s_.episode_length;
-    // t_sup falls from T - 1 to 0 within the run (the paper: by one every 50 of its epochs).
-    const int own = std::max(1, s_.lookaround_epochs - branch_epochs_);
-    d.drop_every = std::max(1, own / s_.episode_length);
-    d.initial_supervised_steps = s_.episode_length - 1 + branch_epochs_ / d.drop_every;
+    const auto d = demonstration_schedule();
+    if (s_.progress)
+      std::fprintf(stderr, "%s: t_sup %d in its first epoch, one less every %d epoch(s)\n",
+                   spl_demo.c_str(), d.initial_supervised_steps - branch_epochs_ / d.drop_every,
+                   d.drop_every);
     spl_demo_.emplace();
     train_learned(data, spl_demo, *spl_demo_, training::NoRewardShaping{},
                   sidekicks::DemonstrationSidekick<G, A>::from_tables(tables, d));
+  }
+
+  /// The demonstration sidekick's options with t_sup's schedule laid over this run's epochs:
+  /// t_sup is demo_start (T - 1 unless set) in the first epoch after the branch point and falls
+  /// by one every demo_drop_every epochs (unless set: often enough to reach 0 within the run).
+  sidekicks::DemonstrationOptions demonstration_schedule() const {
+    auto d = s_.demonstration;
+    d.episode_length = s_.episode_length;
+    const int start = s_.demo_start < 0 ? s_.episode_length - 1 : s_.demo_start;
+    const int own = std::max(1, s_.lookaround_epochs - branch_epochs_);
+    d.drop_every = s_.demo_drop_every > 0 ? s_.demo_drop_every : std::max(1, own / (start + 1));
+    // The trainer counts epochs from the start of phase 2, the shared ones included.
+    d.initial_supervised_steps = start + branch_epochs_ / d.drop_every;
+    return d;
   }
 
   /// Fig. S3: validation error per epoch of every phase-2 method (convergence.png), and for each

@@ -92,6 +92,15 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   cli.flag("sampled", "0", "lookaround samples its motions at test time (default: greedy)", true);
   cli.flag("no-sidekicks", "0", "skip lookaround+spl (the reward and demonstration sidekicks)",
            true);
+  cli.flag("reward-bonus", evaluation::detail::number(defaults.reward_sidekick.scale, "%g"),
+           "lookaround+spl-reward: extra reward for visiting a view of score 1 (published)");
+  cli.flag("demo-start", "",
+           "lookaround+spl-demo: t_sup (steps the demonstration leads) in its first epoch, 0 to "
+           "T - 1 (default T - 1 = " +
+               std::to_string(defaults.episode_length - 1) + ", published)");
+  cli.flag("demo-drop-every", "",
+           "lookaround+spl-demo: epochs per drop of t_sup by one (default: often enough to "
+           "reach 0 within the run)");
   cli.flag("own-baseline-models", defaults.own_baseline_models ? "1" : "0",
            "large-action, peek-saliency and horizon-sweep each train their own model with their "
            "motions instead of running on the rnd-actions model",
@@ -153,6 +162,25 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.progress = !cli.on("quiet");
     s.sidekicks = !cli.on("no-sidekicks");
     s.own_baseline_models = cli.on("own-baseline-models");
+    s.reward_sidekick.scale = cli.real("reward-bonus");
+    if (!std::isfinite(s.reward_sidekick.scale) || s.reward_sidekick.scale < 0)
+      throw std::invalid_argument("--reward-bonus must be a finite number >= 0, got '" +
+                                  cli.str("reward-bonus") + "'");
+    if (cli.given("demo-start")) {
+      const long v = cli.integer("demo-start");
+      if (v < 0 || v > s.episode_length - 1)
+        throw std::invalid_argument(
+            "--demo-start must lie in 0 to T - 1 = " + std::to_string(s.episode_length - 1) +
+            ", got " + cli.str("demo-start"));
+      s.demo_start = static_cast<int>(v);
+    }
+    if (cli.given("demo-drop-every")) {
+      const long v = cli.integer("demo-drop-every");
+      if (v < 1 || v > 1000000)
+        throw std::invalid_argument("--demo-drop-every must lie in 1 to 1000000, got " +
+                                    cli.str("demo-drop-every"));
+      s.demo_drop_every = static_cast<int>(v);
+    }
     if (q) s.episode_pictures = 2;
 
     const std::size_t train =

@@ -20,3 +20,14 @@ if(TARGET lookaround_sun360)
   set_tests_properties(examples.sun360_own_models_quick PROPERTIES
                        LABELS smoke TIMEOUT 600 COST 90)
 endif()
+
+# Bad flag values stop both examples at once with an error naming the flag (seconds, no data).
+foreach(example sun360 modelnet)
+  if(TARGET lookaround_${example})
+    add_test(NAME examples.${example}_bad_flags
+             COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_${example}>
+                     -DOUT=${CMAKE_CURRENT_BINARY_DIR}/${example}_bad_flags -P
+                     ${CMAKE_CURRENT_SOURCE_DIR}/run_bad_flags.cmake)
+    set_tests_properties(examples.${example}_bad_flags PROPERTIES TIMEOUT 120)
+  endif()
+endforeach()

@@ -1,0 +1,39 @@
+# Each bad flag value must stop the example at once with an error that names the flag, before
+# any data is made or training starts (so nothing in the run folder is touched).
+file(REMOVE_RECURSE ${OUT})
+set(cases
+    "--demo-start|4|--demo-start must lie in 0 to T - 1 = 3, got 4"
+    "--demo-start|-1|--demo-start must lie in 0 to T - 1"
+    "--demo-start|two|--demo-start needs an integer, got 'two'"
+    "--demo-drop-every|0|--demo-drop-every must lie in 1 to"
+    "--reward-bonus|nan|--reward-bonus must be a finite number >= 0, got 'nan'"
+    "--reward-bonus|-0.01|--reward-bonus must be a finite number >= 0"
+    "--val-starts|-2|--val-starts must be >= 0"
+    "--forget-bias|inf|--forget-bias must be a finite number or off"
+    "--reward|best|--reward must be final or reduction, got 'best'"
+    "--no-such-flag|1|no-such-flag")
+foreach(case IN LISTS cases)
+  string(REPLACE "|" ";" parts "${case}")
+  list(GET parts 0 flag)
+  list(GET parts 1 value)
+  list(GET parts 2 expected)
+  execute_process(COMMAND ${PROGRAM} ${flag} ${value} --quick --quiet --out ${OUT}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr TIMEOUT 30)
+  if(rc EQUAL 0 OR NOT rc MATCHES "^[0-9]+$")
+    message(FATAL_ERROR "${flag} ${value}: expected a clean failure, got '${rc}'\n${stderr}")
+  endif()
+  string(FIND "${stderr}" "${expected}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "${flag} ${value}: stderr lacks '${expected}':\n${stderr}")
+  endif()
+  if(EXISTS ${OUT})
+    message(FATAL_ERROR "${flag} ${value}: the run folder was created")
+  endif()
+endforeach()
+# --help names every sidekick setting.
+execute_process(COMMAND ${PROGRAM} --help RESULT_VARIABLE rc OUTPUT_VARIABLE help)
+foreach(flag reward-bonus demo-start demo-drop-every)
+  if(NOT rc EQUAL 0 OR NOT help MATCHES "--${flag} ")
+    message(FATAL_ERROR "--help (exit ${rc}) does not list --${flag}:\n${help}")
+  endif()
+endforeach()
