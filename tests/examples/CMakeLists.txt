@@ -1,6 +1,7 @@
 # Smoke runs of the two examples (--quick): the whole pipeline end to end on procedural data.
-# Labelled "smoke" so the sanitizer run can leave these minutes-long programs out (-LE smoke);
-# the longest tests of the Release run, so they start first (COST).
+# Labelled "smoke" (ctest -L smoke runs just these); the sanitizer run leaves out every
+# examples.* test, since it builds no examples. The longest tests of the Release run, so they
+# start first (COST).
 foreach(example sun360 modelnet)
   if(TARGET lookaround_${example})
     set(out ${CMAKE_CURRENT_BINARY_DIR}/${example}_quick)
