@@ -196,8 +196,7 @@ class Experiment {
     const auto d = demonstration_schedule();
     if (s_.progress)
       std::fprintf(stderr, "%s: t_sup %d in its first epoch, one less every %d epoch(s)\n",
-                   spl_demo.c_str(), d.initial_supervised_steps - branch_epochs_ / d.drop_every,
-                   d.drop_every);
+                   spl_demo.c_str(), demo_start(), d.drop_every);
     spl_demo_.emplace();
     train_learned(data, spl_demo, *spl_demo_, training::NoRewardShaping{},
                   sidekicks::DemonstrationSidekick<G, A>::from_tables(tables, d));
@@ -209,13 +208,16 @@ class Experiment {
   sidekicks::DemonstrationOptions demonstration_schedule() const {
     auto d = s_.demonstration;
     d.episode_length = s_.episode_length;
-    const int start = s_.demo_start < 0 ? s_.episode_length - 1 : s_.demo_start;
+    const int start = demo_start();
     const int own = std::max(1, s_.lookaround_epochs - branch_epochs_);
     d.drop_every = s_.demo_drop_every > 0 ? s_.demo_drop_every : std::max(1, own / (start + 1));
     // The trainer counts epochs from the start of phase 2, the shared ones included.
     d.initial_supervised_steps = start + branch_epochs_ / d.drop_every;
     return d;
   }
+
+  /// t_sup in lookaround+spl-demo's first epoch after the branch point.
+  int demo_start() const { return s_.demo_start < 0 ? s_.episode_length - 1 : s_.demo_start; }
 
   /// Fig. S3: validation error per epoch of every phase-2 method (convergence.png), and for each
   /// sidekick the first epoch at which it reached lookaround's final validation error.
