@@ -189,6 +189,9 @@ class Experiment {
     write_png(s_.out / "sidekick_coverage.png",
               sidekicks::coverage_figure<G>(tables.coverage(0, s_.demonstration.normalization)));
 
+    if (s_.progress)
+      std::fprintf(stderr, "%s: bonus %g per score-1 view, halved every %d phase-2 epoch(s)\n",
+                   spl_reward.c_str(), s_.reward_sidekick.scale, s_.reward_sidekick.decay_every);
     spl_reward_.emplace();
     train_learned(data, spl_reward, *spl_reward_,
                   sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),

@@ -94,6 +94,9 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
            true);
   cli.flag("reward-bonus", evaluation::detail::number(defaults.reward_sidekick.scale, "%g"),
            "lookaround+spl-reward: extra reward for visiting a view of score 1 (published)");
+  cli.flag("reward-decay-every", std::to_string(defaults.reward_sidekick.decay_every),
+           "lookaround+spl-reward: phase-2 epochs per halving of that reward (the paper halves "
+           "it every 100-500 of its ~1000 epochs, so the default never halves in a short run)");
   cli.flag("demo-start", "",
            "lookaround+spl-demo: t_sup (steps the demonstration leads) in its first epoch, 0 to "
            "T - 1 (default T - 1 = " +
@@ -166,6 +169,13 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     if (!std::isfinite(s.reward_sidekick.scale) || s.reward_sidekick.scale < 0)
       throw std::invalid_argument("--reward-bonus must be a finite number >= 0, got '" +
                                   cli.str("reward-bonus") + "'");
+    {
+      const long v = cli.integer("reward-decay-every");
+      if (v < 1 || v > 1000000)
+        throw std::invalid_argument("--reward-decay-every must lie in 1 to 1000000, got " +
+                                    cli.str("reward-decay-every"));
+      s.reward_sidekick.decay_every = static_cast<int>(v);
+    }
     if (cli.given("demo-start")) {
       const long v = cli.integer("demo-start");
       if (v < 0 || v > s.episode_length - 1)

@@ -8,6 +8,7 @@ set(cases
     "--demo-drop-every|0|--demo-drop-every must lie in 1 to"
     "--reward-bonus|nan|--reward-bonus must be a finite number >= 0, got 'nan'"
     "--reward-bonus|-0.01|--reward-bonus must be a finite number >= 0"
+    "--reward-decay-every|0|--reward-decay-every must lie in 1 to 1000000, got 0"
     "--val-starts|-2|--val-starts must be >= 0"
     "--forget-bias|inf|--forget-bias must be a finite number or off"
     "--reward|best|--reward must be final or reduction, got 'best'"
@@ -32,7 +33,7 @@ foreach(case IN LISTS cases)
 endforeach()
 # --help names every sidekick setting.
 execute_process(COMMAND ${PROGRAM} --help RESULT_VARIABLE rc OUTPUT_VARIABLE help)
-foreach(flag reward-bonus demo-start demo-drop-every)
+foreach(flag reward-bonus reward-decay-every demo-start demo-drop-every)
   if(NOT rc EQUAL 0 OR NOT help MATCHES "--${flag} ")
     message(FATAL_ERROR "--help (exit ${rc}) does not list --${flag}:\n${help}")
   endif()
