@@ -65,6 +65,15 @@ class Cli {
       throw std::invalid_argument("--" + name + " needs an integer, got '" + v + "'");
     return x;
   }
+  /// integer(name) within [lo, hi]; `hi_name` names the upper bound in the error ("T - 1").
+  int integer_in(const std::string& name, int lo, int hi, const std::string& hi_name = "") const {
+    const long x = integer(name);
+    if (x < lo || x > hi)
+      throw std::invalid_argument("--" + name + " must lie in " + std::to_string(lo) + " to " +
+                                  (hi_name.empty() ? "" : hi_name + " = ") + std::to_string(hi) +
+                                  ", got " + str(name));
+    return static_cast<int>(x);
+  }
   double real(const std::string& name) const {
     const std::string& v = values_.at(name);
     char* end = nullptr;

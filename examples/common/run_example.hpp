@@ -169,28 +169,11 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     if (!std::isfinite(s.reward_sidekick.scale) || s.reward_sidekick.scale < 0)
       throw std::invalid_argument("--reward-bonus must be a finite number >= 0, got '" +
                                   cli.str("reward-bonus") + "'");
-    {
-      const long v = cli.integer("reward-decay-every");
-      if (v < 1 || v > 1000000)
-        throw std::invalid_argument("--reward-decay-every must lie in 1 to 1000000, got " +
-                                    cli.str("reward-decay-every"));
-      s.reward_sidekick.decay_every = static_cast<int>(v);
-    }
-    if (cli.given("demo-start")) {
-      const long v = cli.integer("demo-start");
-      if (v < 0 || v > s.episode_length - 1)
-        throw std::invalid_argument(
-            "--demo-start must lie in 0 to T - 1 = " + std::to_string(s.episode_length - 1) +
-            ", got " + cli.str("demo-start"));
-      s.demo_start = static_cast<int>(v);
-    }
-    if (cli.given("demo-drop-every")) {
-      const long v = cli.integer("demo-drop-every");
-      if (v < 1 || v > 1000000)
-        throw std::invalid_argument("--demo-drop-every must lie in 1 to 1000000, got " +
-                                    cli.str("demo-drop-every"));
-      s.demo_drop_every = static_cast<int>(v);
-    }
+    s.reward_sidekick.decay_every = cli.integer_in("reward-decay-every", 1, 1000000);
+    if (cli.given("demo-start"))
+      s.demo_start = cli.integer_in("demo-start", 0, s.episode_length - 1, "T - 1");
+    if (cli.given("demo-drop-every"))
+      s.demo_drop_every = cli.integer_in("demo-drop-every", 1, 1000000);
     if (q) s.episode_pictures = 2;
 
     const std::size_t train =
