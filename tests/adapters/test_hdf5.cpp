@@ -6,7 +6,8 @@
 
 using namespace lookaround;
 namespace fs = std::filesystem;
-using G = Geometry<4, 8, 8, 8, 3, 45.0>;  // sun360's angles, 8 x 8 views (the fixture's)
+using G =
+    Geometry<4, 8, 8, 8, 3, FirstAzimuthDeg<45>>;  // sun360's angles, 8 x 8 views (the fixture's)
 
 namespace {
 const fs::path fixtures = fs::path(LOOKAROUND_FIXTURES_DIR) / "hdf5";

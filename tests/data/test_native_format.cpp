@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <lookaround/data/native_format.hpp>
@@ -118,7 +120,7 @@ TEST_CASE("native format: wrong magic, version and geometry are named", "[native
   CHECK_THROWS_WITH(load_native<Other>(dir / "d.lkd"),
                     Catch::Contains("expected (N, M, C, H, W) = (1, 2, 1, 16, 16), found "
                                     "(N, M, C, H, W) = (1, 2, 1, 8, 8)"));
-  using Rotated = Geometry<1, 2, 8, 8, 1, 0.0>;  // same shape, other angles
+  using Rotated = Geometry<1, 2, 8, 8, 1, FirstAzimuthDeg<0>>;  // same shape, other angles
   CHECK_THROWS_WITH(load_native<Rotated>(dir / "d.lkd"), Catch::Contains("first azimuth"));
 
   CHECK_THROWS_WITH(load_native<G>(dir / "missing.lkd"), Catch::Contains("cannot open"));
@@ -167,5 +169,33 @@ TEST_CASE("native format: inconsistent datasets and unwritable paths are refused
   CHECK_FALSE(fs::exists(dir / "d.lkd"));
   CHECK_THROWS_WITH(save_native(dir / "no" / "such" / "folder.lkd", sample()),
                     Catch::Contains("cannot create"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("native format: many label columns load in near-linear time", "[native]") {
+  // Only the file size bounds the column count: a quadratic duplicate check took 6 s on a
+  // 640 KB file (found by fuzzing). 200000 columns are 3 MB here: a second at most, minutes
+  // when quadratic.
+  const fs::path dir = temp_dir();
+  Dataset<G> d;
+  constexpr int columns = 200000;
+  for (int k = 0; k < columns; ++k) d.train.labels["c" + std::to_string(1000000 + k)] = {};
+  save_native(dir / "wide.lkd", d);
+  const auto start = std::chrono::steady_clock::now();
+  const Dataset<G> loaded = load_native<G>(dir / "wide.lkd");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(loaded.train.labels.size() == static_cast<std::size_t>(columns));
+  CHECK(seconds < 5.0);
+
+  // The last name made equal to the first is still found.
+  auto bytes = read_all(dir / "wide.lkd");
+  const std::string first = "c1000000", last = "c" + std::to_string(1000000 + columns - 1);
+  const auto at = std::search(bytes.begin(), bytes.end(), last.begin(), last.end());
+  REQUIRE(at != bytes.end());
+  std::copy(first.begin(), first.end(), at);
+  write_all(dir / "wide.lkd", bytes);
+  CHECK_THROWS_WITH(load_native<G>(dir / "wide.lkd"),
+                    Catch::Contains("duplicate label 'c1000000' in split 'train'"));
   fs::remove_all(dir);
 }

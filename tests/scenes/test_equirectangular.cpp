@@ -72,11 +72,11 @@ TEST_CASE("projection: every view looks where the geometry says", "[equirectangu
   check_angles<sun360>(512, 256, 60.0);
   check_angles<sun360>(1000, 333, 60.0);  // any panorama size
   check_angles<sun360_16>(384, 192, 60.0);
-  check_angles<Geometry<3, 5, 16, 16, 3, 10.0>>(720, 360, 90.0);
+  check_angles<Geometry<3, 5, 16, 16, 3, FirstAzimuthDeg<10>>>(720, 360, 90.0);
 }
 
 TEST_CASE("projection: azimuth wraps across column 0", "[equirectangular]") {
-  using G = Geometry<1, 4, 8, 8, 1, 0.0>;  // first view centred on azimuth 0
+  using G = Geometry<1, 4, 8, 8, 1, FirstAzimuthDeg<0>>;  // first view centred on azimuth 0
   Image pano(64, 32, 1, 0);
   // A band over columns 62, 63, 0, 1: azimuths -11.25 to +11.25 degrees, across the seam.
   for (int y = 0; y < 32; ++y)

@@ -95,7 +95,7 @@ TEST_CASE(
 
   using Colour = Geometry<2, 4, 8, 8, 3>;
   using Wide = Geometry<2, 8, 8, 8, 1>;
-  using Turned = Geometry<2, 4, 8, 8, 1, 10.0>;
+  using Turned = Geometry<2, 4, 8, 8, 1, FirstAzimuthDeg<10>>;
   CHECK_THROWS_WITH(load_one_view_tables<Colour>(f, key),
                     Catch::Contains("another geometry") && Catch::Contains("channels"));
   CHECK_THROWS_WITH(load_one_view_tables<Wide>(f, key),

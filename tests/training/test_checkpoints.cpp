@@ -108,6 +108,22 @@ TEST_CASE("bad checkpoints fail with an error that names the problem", "[trainin
   ck.tensors["sense_im.0.weight"] = nn::Tensor<float>::Ones(2, 2);
   CHECK_THROWS_WITH(training::restore_tensors(m.parameters(), ck),
                     Catch::Contains("'sense_im.0.weight' is 2x2"));
+  // A dimension of 2^63 with the other 0 passes the size check (0 bytes); it must still be
+  // refused before it reaches Eigen as a negative size (found by fuzzing; 69 bytes).
+  for (const std::uint64_t dims : {std::uint64_t{1} << 63, ~std::uint64_t{0}})
+    for (const bool rows_huge : {true, false}) {
+      training::Checkpoint<float> empty;
+      empty.shape = ck.shape;
+      empty.tensors["w"] = nn::Tensor<float>(0, 0);
+      training::save_checkpoint(dir / "huge.ckpt", empty);
+      std::fstream f(dir / "huge.ckpt", std::ios::in | std::ios::out | std::ios::binary);
+      f.seekp(static_cast<std::streamoff>(fs::file_size(dir / "huge.ckpt") - (rows_huge ? 16 : 8)));
+      f.write(reinterpret_cast<const char*>(&dims), 8);
+      f.close();
+      REQUIRE(fs::file_size(dir / "huge.ckpt") == 69);
+      CHECK_THROWS_WITH(training::load_checkpoint<float>(dir / "huge.ckpt", ck.shape),
+                        Catch::Contains("corrupt shape of tensor 'w'"));
+    }
   // Nothing already written is lost: a failed save leaves the old file.
   CHECK_THROWS(training::save_checkpoint(dir / "no_such_dir" / "x.ckpt", ck));
   CHECK(fs::exists(good));

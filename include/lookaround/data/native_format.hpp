@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -222,7 +223,7 @@ Dataset<G> load_native(const std::filesystem::path& path) {
   // Each name takes at least its 8-byte length, which bounds any honest count.
   if (categories > r.remaining() / 8)
     r.fail("truncated file or corrupt category count " + std::to_string(categories));
-  d.category_names.reserve(static_cast<std::size_t>(categories));
+  // No reserve by the claimed count: the names grow as they are read, so memory follows bytes.
   for (std::uint64_t k = 0; k < categories; ++k) d.category_names.push_back(r.str("category name"));
 
   for (const char* split_name : detail::native_split_names) {
@@ -232,11 +233,13 @@ Dataset<G> load_native(const std::filesystem::path& path) {
     if (columns > r.remaining() / 8)
       r.fail("truncated file or corrupt label column count " + std::to_string(columns) + " in " +
              where);
+    // Only the file size bounds the column count, so duplicates are found in O(n log n).
     std::vector<std::string> names;
+    std::set<std::string> seen;
     for (std::uint32_t k = 0; k < columns; ++k) {
       names.push_back(r.str(where + " label name"));
-      for (std::uint32_t j = 0; j < k; ++j)
-        if (names[j] == names[k]) r.fail("duplicate label '" + names[k] + "' in " + where);
+      if (!seen.insert(names.back()).second)
+        r.fail("duplicate label '" + names.back() + "' in " + where);
     }
     // Bytes this split still needs: count * (grid + 4 per label); checked without overflow.
     const std::uint64_t per_item = static_cast<std::uint64_t>(G::grid_size) + 4ull * columns;

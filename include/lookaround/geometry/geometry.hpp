@@ -29,13 +29,33 @@ constexpr int log2_exact(int n) {
 }
 }  // namespace detail
 
+/// First azimuth of a Geometry: half an azimuth step, 180 / M degrees (the default).
+/// A type rather than a `double` template argument, which clang before 18 does not support.
+struct HalfAzimuthStep {
+  template <int Azimuths>
+  static constexpr double degrees() {
+    return 180.0 / Azimuths;
+  }
+};
+
+/// First azimuth of a Geometry: Numerator / Denominator degrees (FirstAzimuthDeg<45> is 45).
+template <int Numerator, int Denominator = 1>
+struct FirstAzimuthDeg {
+  static_assert(Denominator > 0, "FirstAzimuthDeg: the denominator must be positive");
+  template <int Azimuths>
+  static constexpr double degrees() {
+    return static_cast<double>(Numerator) / Denominator;
+  }
+};
+
 /// Compile-time viewgrid geometry.
 ///
 /// Elevations are evenly spaced band centres over [-90, 90] degrees: -90 + 180 (i + 1/2) / N.
-/// Azimuths are evenly spaced: FirstAzimuthDeg + 360 j / M. The default first azimuth is half a
-/// step (ModelNet's 20, 56, ..., 344 for M = 10); SUN360 starts at a full step (45, ..., 360).
+/// Azimuths are evenly spaced: first + 360 j / M. The default first azimuth is half a step
+/// (ModelNet's 20, 56, ..., 344 for M = 10); SUN360 starts at a full step (45, ..., 360), given
+/// as FirstAzimuthDeg<45>.
 template <int Elevations, int Azimuths, int Height, int Width, int Channels,
-          double FirstAzimuthDeg = 180.0 / Azimuths>
+          class FirstAzimuth = HalfAzimuthStep>
 struct Geometry {
   static_assert(Elevations > 0, "Geometry: the number of elevations must be positive");
   static_assert(Azimuths > 0, "Geometry: the number of azimuths must be positive");
@@ -62,7 +82,9 @@ struct Geometry {
   static constexpr int scale_steps = detail::log2_exact(Height / 4);
 
   static constexpr double elevation_deg(int i) { return -90.0 + 180.0 * (i + 0.5) / Elevations; }
-  static constexpr double azimuth_deg(int j) { return FirstAzimuthDeg + 360.0 * j / Azimuths; }
+  static constexpr double azimuth_deg(int j) {
+    return FirstAzimuth::template degrees<Azimuths>() + 360.0 * j / Azimuths;
+  }
 
   static constexpr std::array<double, Elevations> elevation_table() {
     std::array<double, Elevations> t{};
@@ -81,13 +103,13 @@ struct Geometry {
 };
 
 /// SUN360 scenes: 4 x 8 views of 3 x 32 x 32, 60 degree camera, azimuths 45, 90, ..., 360.
-using sun360 = Geometry<4, 8, 32, 32, 3, 45.0>;
+using sun360 = Geometry<4, 8, 32, 32, 3, FirstAzimuthDeg<45>>;
 /// ModelNet objects: 6 x 10 grayscale views of 32 x 32, azimuths 20, 56, ..., 344.
-using modelnet = Geometry<6, 10, 32, 32, 1, 20.0>;
+using modelnet = Geometry<6, 10, 32, 32, 1, FirstAzimuthDeg<20>>;
 
 /// Smaller variants for quick experiments (same angles, 16 x 16 views).
-using sun360_16 = Geometry<4, 8, 16, 16, 3, 45.0>;
-using modelnet_16 = Geometry<6, 10, 16, 16, 1, 20.0>;
+using sun360_16 = Geometry<4, 8, 16, 16, 3, FirstAzimuthDeg<45>>;
+using modelnet_16 = Geometry<6, 10, 16, 16, 1, FirstAzimuthDeg<20>>;
 
 /// What a geometry type must provide; every template in the library is constrained on it.
 template <class G>

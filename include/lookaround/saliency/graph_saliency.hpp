@@ -121,16 +121,14 @@ class GraphSaliency {
     const std::vector<double>& F = proximity(side);
     std::vector<double> logs(map.size()), degree(map.size(), 0.0);
     for (std::size_t i = 0; i < map.size(); ++i) logs[i] = std::log(o_.offset + map[i]);
-    double total = 0;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
         const auto ij = static_cast<std::size_t>(i) * n + j;
         const double w =
             std::abs(logs[static_cast<std::size_t>(i)] - logs[static_cast<std::size_t>(j)]) * F[ij];
         degree[static_cast<std::size_t>(i)] += w;
-        total += w;
       }
-    // pi_i = degree_i / total, times the mean weight total / n^2.
+    // pi_i = degree_i / total, times the mean weight total / n^2: the total cancels.
     for (double& d : degree) d /= static_cast<double>(n) * n;
     return degree;
   }

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -189,12 +190,18 @@ Checkpoint<S> load_checkpoint(const std::filesystem::path& path, const Checkpoin
     const std::string name = r.string("a tensor name");
     const auto rows = r.get<std::uint64_t>("tensor rows");
     const auto cols = r.get<std::uint64_t>("tensor cols");
+    // Each dimension must fit Eigen::Index, even when the other is 0 and the size check passes.
+    constexpr auto max_dim = static_cast<std::uint64_t>(std::numeric_limits<Eigen::Index>::max());
+    if (rows > max_dim || cols > max_dim)
+      throw std::runtime_error("checkpoint " + r.path() + ": corrupt shape of tensor '" + name +
+                               "' (" + std::to_string(rows) + "x" + std::to_string(cols) + ")");
     if (rows != 0 && cols > r.remaining() / sizeof(S) / rows)
       throw std::runtime_error("checkpoint " + r.path() + ": truncated in tensor '" + name + "' (" +
                                std::to_string(rows) + "x" + std::to_string(cols) + ")");
     nn::Tensor<S> t(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(cols));
     r.bytes(t.data(), rows * cols * sizeof(S), "tensor data");
-    ck.tensors.emplace(name, std::move(t));
+    if (!ck.tensors.emplace(name, std::move(t)).second)
+      throw std::runtime_error("checkpoint " + r.path() + ": tensor '" + name + "' twice");
   }
   if (r.remaining() != 0)
     throw std::runtime_error("checkpoint " + r.path() + ": " + std::to_string(r.remaining()) +
