@@ -75,18 +75,24 @@ if(LOOKAROUND_WITH_OPENCV)
   target_link_libraries(lookaround_opencv INTERFACE lookaround opencv_core opencv_imgproc)
 endif()
 
-# PNG/JPEG in and out (io/png.hpp) through Debian's libstb, which ships the stb implementations
-# compiled: consumers include the headers and link the library, never defining STB_*_IMPLEMENTATION.
-# Not a dependency of the core target; programs that need it check if(TARGET lookaround::stb).
+# PNG/JPEG out (io/png.hpp) through Debian's libstb, which ships the stb implementations
+# compiled: consumers include the headers and link the library, never defining
+# STB_*_IMPLEMENTATION. PNG/JPEG in (io/image_decoder.hpp) through libpng and libjpeg-turbo,
+# decoders maintained and fuzzed for hostile files. Not a dependency of the core target;
+# programs that need images check if(TARGET lookaround::stb).
 find_path(LOOKAROUND_STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb)
 find_library(LOOKAROUND_STB_LIBRARY stb)
-if(LOOKAROUND_STB_INCLUDE_DIR AND LOOKAROUND_STB_LIBRARY)
+find_package(PNG)
+find_package(JPEG)
+if(LOOKAROUND_STB_INCLUDE_DIR AND LOOKAROUND_STB_LIBRARY AND PNG_FOUND AND JPEG_FOUND)
   add_library(lookaround_stb INTERFACE)
   add_library(lookaround::stb ALIAS lookaround_stb)
   target_include_directories(lookaround_stb SYSTEM INTERFACE ${LOOKAROUND_STB_INCLUDE_DIR})
-  target_link_libraries(lookaround_stb INTERFACE lookaround ${LOOKAROUND_STB_LIBRARY})
+  target_link_libraries(lookaround_stb INTERFACE lookaround ${LOOKAROUND_STB_LIBRARY} PNG::PNG
+                                                 JPEG::JPEG)
 else()
-  message(STATUS "lookaround: libstb not found (libstb-dev): PNG/JPEG programs and tests are skipped")
+  message(STATUS "lookaround: libstb, libpng or libjpeg not found (libstb-dev, libpng-dev, "
+                 "libjpeg62-turbo-dev): PNG/JPEG programs and tests are skipped")
 endif()
 
 if(LOOKAROUND_BUILD_EXAMPLES)

@@ -6,7 +6,9 @@ packages=(
   cmake g++ make              # the toolchain
   libeigen3-dev               # the one dependency of the library
   catch2                      # tests
-  libstb-dev                  # PNG/JPEG in and out (examples, data tools)
+  libstb-dev                  # PNG/JPEG out (examples, data tools)
+  libpng-dev libjpeg62-turbo-dev  # PNG/JPEG in: decoders maintained for hostile files
+  clang libclang-rt-14-dev    # the clang build and the libFuzzer targets (fuzz/, scripts/fuzz.sh)
   libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
   libbenchmark-dev            # benchmarks (optional)

@@ -179,7 +179,7 @@ TEST_CASE("native format: many label columns load in near-linear time", "[native
   const fs::path dir = temp_dir();
   Dataset<G> d;
   constexpr int columns = 200000;
-  for (int k = 0; k < columns; ++k) d.train.labels["c" + std::to_string(1000000 + k)] = {};
+  for (int k = 0; k < columns; ++k) d.train.labels[std::to_string(1000000 + k)] = {};
   save_native(dir / "wide.lkd", d);
   const auto start = std::chrono::steady_clock::now();
   const Dataset<G> loaded = load_native<G>(dir / "wide.lkd");
@@ -190,12 +190,12 @@ TEST_CASE("native format: many label columns load in near-linear time", "[native
 
   // The last name made equal to the first is still found.
   auto bytes = read_all(dir / "wide.lkd");
-  const std::string first = "c1000000", last = "c" + std::to_string(1000000 + columns - 1);
+  const std::string first = "1000000", last = std::to_string(1000000 + columns - 1);
   const auto at = std::search(bytes.begin(), bytes.end(), last.begin(), last.end());
   REQUIRE(at != bytes.end());
   std::copy(first.begin(), first.end(), at);
   write_all(dir / "wide.lkd", bytes);
   CHECK_THROWS_WITH(load_native<G>(dir / "wide.lkd"),
-                    Catch::Contains("duplicate label 'c1000000' in split 'train'"));
+                    Catch::Contains("duplicate label '1000000' in split 'train'"));
   fs::remove_all(dir);
 }

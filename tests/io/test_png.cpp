@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <lookaround/io/png.hpp>
@@ -63,6 +65,7 @@ TEST_CASE("png: missing, corrupt and empty files give errors that name the file"
                     Catch::Contains("cannot open") && Catch::Contains("none.png"));
   { std::ofstream(dir / "bad.png") << "this is not an image"; }
   CHECK_THROWS_WITH(read_image(dir / "bad.png"), Catch::Contains("bad.png: not a readable image"));
+  CHECK_THROWS_WITH(read_image(dir / "bad.png"), Catch::Contains("only PNG and JPEG"));
   { std::ofstream(dir / "empty.jpg"); }
   CHECK_THROWS_WITH(read_image(dir / "empty.jpg"), Catch::Contains("empty file"));
   // A truncated PNG: the header is fine, the pixels are missing.
@@ -120,4 +123,98 @@ TEST_CASE("image: a viewgrid picture puts the sky on top and azimuths left to ri
   CHECK_THROWS_WITH(canvas.set(0, 0, {1, 2}), Catch::Contains("needs 1 or 3 values, got 2"));
   CHECK_NOTHROW(canvas.set(-1, 0, {1, 2}));  // outside: clipped before anything is read
   CHECK(to_gray(Image(1, 1, 3, 100)).pixels == std::vector<std::uint8_t>{100});
+}
+
+namespace {
+std::vector<std::uint8_t> bytes_of(const std::string& s) {
+  return {s.begin(), s.end()};
+}
+void put_be16(std::vector<std::uint8_t>& b, std::size_t at, int v) {
+  b.at(at) = static_cast<std::uint8_t>(v >> 8), b.at(at + 1) = static_cast<std::uint8_t>(v);
+}
+// Offset of the first byte after JPEG marker 0xff `code` (its 2-byte length), or npos.
+std::size_t after_marker(const std::vector<std::uint8_t>& b, std::uint8_t code) {
+  for (std::size_t i = 0; i + 1 < b.size(); ++i)
+    if (b[i] == 0xff && b[i + 1] == code) return i + 2;
+  return std::string::npos;
+}
+}  // namespace
+
+TEST_CASE("png: headers of formats the library never meant to read are refused at once", "[png]") {
+  // Found by fuzzing the stb decoder: these headers made it allocate and fill gigabytes.
+  auto hdr = bytes_of("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 13000 +X 13000\n\n");
+  auto psd = bytes_of(std::string("8BPS\0\1\0\0\0\0\0\0\0\3", 14));
+  for (int v : {30000, 30000})
+    psd.push_back(static_cast<std::uint8_t>(v >> 24)),
+        psd.push_back(static_cast<std::uint8_t>(v >> 16)),
+        psd.push_back(static_cast<std::uint8_t>(v >> 8)),
+        psd.push_back(static_cast<std::uint8_t>(v));
+  for (int v : {0, 8, 0, 3}) psd.push_back(static_cast<std::uint8_t>(v));  // depth 8, RGB
+  psd.resize(40, 0);  // empty colour data, resources and layers; raw pixels
+  auto gif = bytes_of(std::string("GIF89a\x00\x53\x00\x29\x00\x00\x00,", 14));
+  gif.push_back(0);  // width 21248, height 10496, then an image descriptor cut short
+  REQUIRE(hdr.size() == 54);
+  REQUIRE(gif.size() == 15);
+  for (const auto* bytes : {&hdr, &psd, &gif}) {
+    const auto start = std::chrono::steady_clock::now();
+    CHECK_THROWS_WITH(decode_image(bytes->data(), bytes->size(), 0, "hostile"),
+                      Catch::Contains("hostile: not a readable image (only PNG and JPEG"));
+    CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(1));
+  }
+}
+
+TEST_CASE("png: a JPEG whose Huffman code counts sum past 256 is a clear error", "[png]") {
+  // Debian's stb 2.27 wrote past its Huffman table on this (found by fuzzing with UBSan).
+  Image img(16, 16, 3, 90);
+  std::vector<std::uint8_t> jpeg = encode_jpeg(img, 90);
+  const std::size_t dht = after_marker(jpeg, 0xc4);
+  REQUIRE(dht != std::string::npos);
+  // Length (2 bytes), class and id (1 byte), then 16 code counts: 17 each sums to 272.
+  for (std::size_t k = 0; k < 16; ++k) jpeg.at(dht + 3 + k) = 17;
+  CHECK_THROWS_WITH(
+      decode_image(jpeg.data(), jpeg.size(), 3, "dht.jpg"),
+      Catch::Contains("dht.jpg: not a readable JPEG") && Catch::Contains("Huffman table"));
+}
+
+TEST_CASE("png: JPEG and PNG headers claiming huge sizes are refused before decoding", "[png]") {
+  Image img(16, 16, 3, 90);
+  std::vector<std::uint8_t> jpeg = encode_jpeg(img, 90);
+  const std::size_t sof = after_marker(jpeg, 0xc0);
+  REQUIRE(sof != std::string::npos);
+  put_be16(jpeg, sof + 3, 60000);  // height, then width
+  put_be16(jpeg, sof + 5, 60000);
+  CHECK_THROWS_WITH(decode_image(jpeg.data(), jpeg.size()),
+                    Catch::Contains("60000 x 60000 pixels is too large"));
+  // A truncated JPEG is an error, not a picture filled in with grey.
+  jpeg = encode_jpeg(img, 90);
+  jpeg.resize(jpeg.size() - 20);
+  CHECK_THROWS_WITH(decode_image(jpeg.data(), jpeg.size(), 0, "cut.jpg"),
+                    Catch::Contains("cut.jpg") && Catch::Contains("Premature end of JPEG"));
+  // PNG: a 40000 x 40000 header with no pixels.
+  std::vector<std::uint8_t> png = encode_png(Image(1, 1, 1));
+  for (std::size_t at : {16, 20}) png[at] = 0, png[at + 1] = 0, put_be16(png, at + 2, 40000);
+  CHECK_THROWS_AS(decode_image(png.data(), png.size()), std::runtime_error);
+}
+
+TEST_CASE("png: channel conversions follow the file's layout", "[png]") {
+  Image rgba(3, 2, 4);
+  for (std::size_t i = 0; i < rgba.pixels.size(); ++i)
+    rgba.pixels[i] = static_cast<std::uint8_t>(40 * i + 5);
+  const std::vector<std::uint8_t> png = encode_png(rgba);
+  const Image same = decode_image(png.data(), png.size());
+  CHECK(same.channels == 4);
+  CHECK(same.pixels == rgba.pixels);
+  const Image rgb = decode_image(png.data(), png.size(), 3);
+  CHECK(rgb.at(2, 1, 2) == rgba.at(2, 1, 2));
+  const Image gray = decode_image(png.data(), png.size(), 1);
+  CHECK(gray.at(1, 0) ==
+        (77 * rgba.at(1, 0, 0) + 150 * rgba.at(1, 0, 1) + 29 * rgba.at(1, 0, 2)) / 256);
+  const Image ga = decode_image(png.data(), png.size(), 2);
+  CHECK(ga.at(1, 1, 1) == rgba.at(1, 1, 3));
+  // A JPEG (stb writes YCbCr) asked for RGBA is opaque; asked for gray it is gray.
+  const std::vector<std::uint8_t> jpeg = encode_jpeg(Image(8, 8, 1, 128), 95);
+  CHECK(decode_image(jpeg.data(), jpeg.size(), 1).channels == 1);
+  const Image opaque = decode_image(jpeg.data(), jpeg.size(), 4);
+  CHECK(opaque.at(3, 3, 3) == 255);
+  CHECK(std::abs(opaque.at(3, 3, 0) - 128) <= 2);
 }

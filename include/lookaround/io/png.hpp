@@ -1,6 +1,7 @@
-// PNG out and PNG/JPEG in for Images, viewgrids and panoramas, through stb_image and
-// stb_image_write (link lookaround::stb; Debian's libstb ships the implementations compiled),
-// and a small bitmap font for labels (stb_easy_font, header-only).
+// PNG and JPEG out for Images, viewgrids and panoramas through stb_image_write (link
+// lookaround::stb; Debian's libstb ships the implementations compiled), PNG and JPEG in through
+// libpng and libjpeg-turbo (io/image_decoder.hpp), and a small bitmap font for labels
+// (stb_easy_font, header-only).
 #pragma once
 
 #include <algorithm>
@@ -11,18 +12,20 @@
 #include <iterator>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include <stb_easy_font.h>
-#include <stb_image.h>
 #include <stb_image_write.h>
 
 #include "lookaround/io/image.hpp"
+#include "lookaround/io/image_decoder.hpp"
 
 namespace lookaround {
 
-/// Largest image read_image decodes, in pixels (SUN360's full panoramas are 9104 x 4552).
-inline constexpr std::uint64_t max_image_pixels = std::uint64_t{1} << 28;
+/// Largest file read_image reads into memory (1 GiB; an RGB panorama of max_image_pixels as an
+/// uncompressed PNG is 192 MiB).
+inline constexpr std::uintmax_t max_image_file_bytes = std::uintmax_t{1} << 30;
 
 /// `img` encoded as PNG bytes.
 inline std::vector<std::uint8_t> encode_png(const Image& img) {
@@ -90,44 +93,14 @@ inline void write_jpeg(const std::filesystem::path& path, const Image& img, int 
   detail::write_file_atomically(path, encode_jpeg(img, quality), "write_jpeg");
 }
 
-/// Decodes PNG, JPEG (baseline and progressive), BMP, TGA, GIF (first frame) or PNM bytes.
-/// `channels` 0 keeps the file's channel count; 1 to 4 converts. `what` names the source in errors.
-inline Image decode_image(const std::uint8_t* data, std::size_t size, int channels = 0,
-                          const std::string& what = "image") {
-  if (channels < 0 || channels > 4)
-    throw std::invalid_argument("decode_image: channels must be 0 to 4, got " +
-                                std::to_string(channels));
-  if (size == 0 || size > static_cast<std::size_t>(INT32_MAX))
-    throw std::runtime_error("read_image: " + what + ": " +
-                             (size == 0 ? "empty file" : "file too large"));
-  const int n = static_cast<int>(size);
-  int w = 0, h = 0, c = 0;
-  // Look at the header first so that a hostile size cannot make stb allocate gigabytes.
-  if (!stbi_info_from_memory(data, n, &w, &h, &c))
-    throw std::runtime_error("read_image: " + what + ": not a readable image (" +
-                             stbi_failure_reason() + ")");
-  if (w <= 0 || h <= 0 ||
-      static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) > max_image_pixels)
-    throw std::runtime_error("read_image: " + what + ": image of " + std::to_string(w) + " x " +
-                             std::to_string(h) + " pixels is too large");
-  unsigned char* pixels = stbi_load_from_memory(data, n, &w, &h, &c, channels);
-  if (pixels == nullptr)
-    throw std::runtime_error("read_image: " + what + ": cannot decode (" + stbi_failure_reason() +
-                             ")");
-  Image img;
-  img.width = w;
-  img.height = h;
-  img.channels = channels == 0 ? c : channels;
-  img.pixels.assign(pixels, pixels + static_cast<std::size_t>(w) * h * img.channels);
-  stbi_image_free(pixels);
-  return img;
-}
-
-/// Reads an image file (PNG, JPEG, ...; see decode_image). Throws std::runtime_error naming the
+/// Reads a PNG or JPEG file (see decode_image). Throws std::runtime_error naming the
 /// file and the reason when it is missing, unreadable, corrupt or too large.
 inline Image read_image(const std::filesystem::path& path, int channels = 0) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("read_image: cannot open " + path.string());
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) > max_image_file_bytes && !ec)
+    throw std::runtime_error("read_image: " + path.string() + ": file too large");
   const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in), {}};
   if (in.bad()) throw std::runtime_error("read_image: read error on " + path.string());
   return decode_image(bytes.data(), bytes.size(), channels, path.string());
