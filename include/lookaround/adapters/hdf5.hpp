@@ -240,6 +240,7 @@ Dataset<G> load_hdf5(const std::filesystem::path& path) {
     } else {
       const std::size_t len = H5Tget_size(type.get());
       if (len > 65536) r.fail("dataset 'category_names' has strings of " + std::to_string(len));
+      r.check_storage(ds.get(), "category_names", std::uint64_t{n} * len);  // up to 64 GiB else
       std::vector<char> buf(n * len);
       if (n > 0 && H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0)
         r.fail("cannot read dataset 'category_names'");
