@@ -41,3 +41,13 @@ TEST_CASE("view index is row-major over elevation then azimuth", "[geometry]") {
   STATIC_REQUIRE(sun360::view_index(1, 0) == 8);
   STATIC_REQUIRE(sun360::view_index(3, 7) == 31);
 }
+
+TEST_CASE("the first azimuth is half a step by default, or given in degrees", "[geometry]") {
+  // A type, not a double template argument: clang before 18 cannot compile those.
+  STATIC_REQUIRE(Geometry<2, 7, 8, 8, 1>::azimuth_deg(0) == 180.0 / 7);
+  STATIC_REQUIRE(Geometry<2, 10, 8, 8, 1>::azimuth_deg(0) == 18.0);
+  STATIC_REQUIRE(Geometry<2, 8, 8, 8, 1, FirstAzimuthDeg<45>>::azimuth_deg(1) == 90.0);
+  STATIC_REQUIRE(Geometry<2, 8, 8, 8, 1, FirstAzimuthDeg<-15, 2>>::azimuth_deg(0) == -7.5);
+  STATIC_REQUIRE(Geometry<2, 8, 8, 8, 1, FirstAzimuthDeg<0>>::azimuth_deg(2) == 90.0);
+  CHECK(Geometry<1, 4, 8, 8, 1, FirstAzimuthDeg<10>>::azimuth_table()[3] == Approx(280));
+}

@@ -51,9 +51,9 @@ struct FirstAzimuthDeg {
 /// Compile-time viewgrid geometry.
 ///
 /// Elevations are evenly spaced band centres over [-90, 90] degrees: -90 + 180 (i + 1/2) / N.
-/// Azimuths are evenly spaced: first + 360 j / M. The default first azimuth is half a step
-/// (ModelNet's 20, 56, ..., 344 for M = 10); SUN360 starts at a full step (45, ..., 360), given
-/// as FirstAzimuthDeg<45>.
+/// Azimuths are evenly spaced: first + 360 j / M. The default first azimuth is half a step,
+/// 180 / M; the presets give theirs in degrees: ModelNet FirstAzimuthDeg<20> (20, 56, ..., 344),
+/// SUN360 FirstAzimuthDeg<45>, a full step (45, ..., 360).
 template <int Elevations, int Azimuths, int Height, int Width, int Channels,
           class FirstAzimuth = HalfAzimuthStep>
 struct Geometry {
