@@ -8,6 +8,9 @@ endif()
 
 set(LOOKAROUND_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                           -fno-omit-frame-pointer -g)
+# Assertions stay on whatever the build type: an Eigen assertion is a finding, and with NDEBUG
+# the same input would pass silently as garbage (a tensor of negative size).
+set(LOOKAROUND_FUZZ_COMPILE_FLAGS ${LOOKAROUND_FUZZ_FLAGS} -UNDEBUG)
 add_custom_target(lookaround_fuzz)
 
 # lookaround_fuzz_target(name [LIBS lib...]): fuzz/<name>.cpp as a libFuzzer program.
@@ -15,7 +18,7 @@ function(lookaround_fuzz_target name)
   cmake_parse_arguments(arg "" "" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE lookaround::lookaround ${arg_LIBS})
-  target_compile_options(${name} PRIVATE ${LOOKAROUND_FUZZ_FLAGS})
+  target_compile_options(${name} PRIVATE ${LOOKAROUND_FUZZ_COMPILE_FLAGS})
   target_link_options(${name} PRIVATE ${LOOKAROUND_FUZZ_FLAGS})
   lookaround_warnings(${name})
   add_dependencies(lookaround_fuzz ${name})

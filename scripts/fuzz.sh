@@ -1,27 +1,29 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer targets (fuzz/) one after another and prints, per target, executions, wall
 # time and findings (crash, sanitizer report, leak, input over 5 s or allocation over 2 GiB).
-#   scripts/fuzz.sh [--build DIR] [--configure] [--runs N | --seconds S] [--work DIR] [target...]
-# --configure builds DIR (default build-fuzz) with clang first. Targets are named with or
+#   scripts/fuzz.sh [--build DIR] [--configure] [--runs N] [--seconds S] [--work DIR] [target...]
+# --configure builds DIR (default build-fuzz) with clang first. Each target stops at N
+# executions or S seconds, whichever comes first (default 10^5 executions). Targets are named with or
 # without the fuzz_ prefix; default: every fuzz_* program in DIR/fuzz. The committed corpus
 # (fuzz/corpus/<target>) is copied to the work folder, which keeps what the run adds and its
 # findings (<work>/findings/<target>/); the inputs of past findings (fuzz/regressions/<target>)
 # run first. Exits 1 when anything was found.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build-fuzz configure=0 limit=(-runs=100000) work=""
+build=build-fuzz configure=0 limit=() work=""
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
     --configure) configure=1; shift ;;
-    --runs) limit=(-runs="$2"); shift 2 ;;
-    --seconds) limit=(-max_total_time="$2"); shift 2 ;;
+    --runs) limit+=(-runs="$2"); shift 2 ;;
+    --seconds) limit+=(-max_total_time="$2"); shift 2 ;;
     --work) work=$2; shift 2 ;;
     -h|--help) sed -n 2,8p "$0"; exit 0 ;;
     *) targets+=("fuzz_${1#fuzz_}"); shift ;;
   esac
 done
+[ ${#limit[@]} -gt 0 ] || limit=(-runs=100000)
 if [ "$configure" = 1 ]; then
   CC=${CC:-clang} CXX=${CXX:-clang++} cmake -S . -B "$build" -DLOOKAROUND_FUZZ=ON \
     -DLOOKAROUND_BUILD_TESTS=OFF -DLOOKAROUND_BUILD_EXAMPLES=OFF -DLOOKAROUND_WITH_HDF5=ON \
