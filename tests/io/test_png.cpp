@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <lookaround/io/png.hpp>
@@ -217,4 +218,52 @@ TEST_CASE("png: channel conversions follow the file's layout", "[png]") {
   const Image opaque = decode_image(jpeg.data(), jpeg.size(), 4);
   CHECK(opaque.at(3, 3, 3) == 255);
   CHECK(std::abs(opaque.at(3, 3, 0) - 128) <= 2);
+}
+
+namespace {
+// A 16 x 16 progressive JPEG written with libjpeg: DC first, then each component's AC
+// coefficients in `bands` scans of their own (3 * bands + 1 scans in all).
+std::vector<std::uint8_t> progressive_jpeg(int bands) {
+  jpeg_compress_struct c{};
+  jpeg_error_mgr errors{};
+  c.err = jpeg_std_error(&errors);
+  jpeg_create_compress(&c);
+  unsigned char* out = nullptr;
+  unsigned long size = 0;
+  jpeg_mem_dest(&c, &out, &size);
+  c.image_width = 16, c.image_height = 16, c.input_components = 3, c.in_color_space = JCS_RGB;
+  jpeg_set_defaults(&c);
+  std::vector<jpeg_scan_info> scans{{3, {0, 1, 2, 0}, 0, 0, 0, 0}};
+  for (int comp = 0; comp < 3; ++comp)
+    for (int b = 0; b < bands; ++b)
+      scans.push_back({1, {comp, 0, 0, 0}, 1 + 63 * b / bands, 63 * (b + 1) / bands, 0, 0});
+  c.scan_info = scans.data();
+  c.num_scans = static_cast<int>(scans.size());
+  jpeg_start_compress(&c, TRUE);
+  std::vector<unsigned char> row(16 * 3);
+  for (int y = 0; y < 16; ++y) {
+    for (int x = 0; x < 48; ++x)
+      row[static_cast<std::size_t>(x)] = static_cast<unsigned char>(x * 5 + y);
+    JSAMPROW p = row.data();
+    jpeg_write_scanlines(&c, &p, 1);
+  }
+  jpeg_finish_compress(&c);
+  jpeg_destroy_compress(&c);
+  std::vector<std::uint8_t> bytes(out, out + size);
+  std::free(out);
+  return bytes;
+}
+}  // namespace
+
+TEST_CASE("png: progressive JPEGs decode, but not with more scans than max_jpeg_scans", "[png]") {
+  // Each scan is a pass over the whole image: many tiny scans cost time out of all proportion.
+  const std::vector<std::uint8_t> few = progressive_jpeg(3);  // 10 scans
+  const Image img = decode_image(few.data(), few.size());
+  CHECK(img.width == 16);
+  CHECK(img.channels == 3);
+  CHECK(std::abs(img.at(4, 2, 0) - (4 * 3 * 5 + 2)) < 24);
+  const std::vector<std::uint8_t> many = progressive_jpeg(63);  // 190 scans
+  CHECK_THROWS_WITH(decode_image(many.data(), many.size(), 0, "scans.jpg"),
+                    Catch::Contains("scans.jpg") &&
+                        Catch::Contains("more than " + std::to_string(max_jpeg_scans)));
 }
