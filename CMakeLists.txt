@@ -75,6 +75,17 @@ if(LOOKAROUND_WITH_OPENCV)
   target_link_libraries(lookaround_opencv INTERFACE lookaround opencv_core opencv_imgproc)
 endif()
 
+# safetensors in and out (adapters/safetensors.hpp, model_weights.hpp) through nlohmann_json
+# (Debian's nlohmann-json3-dev, header-only); ON by default when it is found.
+find_package(nlohmann_json 3 QUIET)
+option(LOOKAROUND_WITH_SAFETENSORS "Build and test the safetensors weights adapter" ${nlohmann_json_FOUND})
+if(LOOKAROUND_WITH_SAFETENSORS)
+  find_package(nlohmann_json 3 REQUIRED)
+  add_library(lookaround_safetensors INTERFACE)
+  add_library(lookaround::safetensors ALIAS lookaround_safetensors)
+  target_link_libraries(lookaround_safetensors INTERFACE lookaround nlohmann_json::nlohmann_json)
+endif()
+
 # PNG/JPEG in and out (io/png.hpp) through Debian's libstb, which ships the stb implementations
 # compiled: consumers include the headers and link the library, never defining STB_*_IMPLEMENTATION.
 # Not a dependency of the core target; programs that need it check if(TARGET lookaround::stb).

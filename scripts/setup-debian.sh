@@ -9,6 +9,7 @@ packages=(
   libstb-dev                  # PNG/JPEG in and out (examples, data tools)
   libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
+  nlohmann-json3-dev          # JSON for the safetensors weights adapter (LOOKAROUND_WITH_SAFETENSORS)
   libbenchmark-dev            # benchmarks (optional)
 )
 as_root=()

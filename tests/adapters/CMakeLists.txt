@@ -9,6 +9,13 @@ if(LOOKAROUND_WITH_OPENCV)
   list(APPEND adapter_tests test_opencv.cpp)
   list(APPEND adapter_libs lookaround::opencv)
 endif()
+if(LOOKAROUND_WITH_SAFETENSORS)
+  list(APPEND adapter_tests test_safetensors.cpp test_model_weights.cpp)
+  list(APPEND adapter_libs lookaround::safetensors)
+endif()
 if(adapter_tests)
   lookaround_add_test(test_adapters ${adapter_tests} LIBS ${adapter_libs})
+  # Files a tools/ check reads with PyTorch (tools/weights/check_export.py).
+  target_compile_definitions(test_adapters PRIVATE
+    LOOKAROUND_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endif()
