@@ -49,7 +49,7 @@ std::set<std::string> vector_names(M& model) {
   for (auto* p : all) {
     const auto dot = p->name.rfind('.');
     const std::string layer = p->name.substr(0, dot), field = p->name.substr(dot + 1);
-    if (field == "bias" || (bn_layers.count(layer) && field != "num_batches_tracked"))
+    if (field.starts_with("bias") || (bn_layers.count(layer) && field != "num_batches_tracked"))
       out.insert(p->name);
   }
   return out;

@@ -94,10 +94,14 @@ inline float half_to_float(std::uint16_t h) {
 }
 
 inline std::uint64_t json_count(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_number_unsigned() && !(j.is_number_integer() && j.get<std::int64_t>() >= 0))
-    throw SafetensorsError("safetensors: " + where + " must be a non-negative integer, got " +
-                           j.dump());
-  return j.get<std::uint64_t>();
+  // (No j.dump() in messages: its 512-byte buffer would be the largest allocation of a parse.)
+  if (j.is_number_unsigned()) return j.get<std::uint64_t>();
+  if (j.is_number_integer() && j.get<std::int64_t>() >= 0)
+    return static_cast<std::uint64_t>(j.get<std::int64_t>());
+  const std::string got = j.is_number_integer() ? "a negative number"
+                          : j.is_number_float() ? "a fraction or a number beyond 2^64"
+                                                : std::string("a ") + j.type_name();
+  throw SafetensorsError("safetensors: " + where + " must be a non-negative integer, got " + got);
 }
 }  // namespace detail
 
@@ -171,8 +175,8 @@ inline SafetensorsView parse_safetensors(const std::byte* bytes, std::size_t siz
     for (const auto& d : shape) {
       const std::uint64_t n = detail::json_count(d, where + " shape entry");
       if (n != 0 && t.elements > data_size / n)
-        throw SafetensorsError("safetensors: " + where + ": shape " + shape.dump() +
-                               " holds more elements than the file has bytes");
+        throw SafetensorsError("safetensors: " + where +
+                               ": shape holds more elements than the file has bytes");
       t.elements *= n;
       t.shape.push_back(n);
     }

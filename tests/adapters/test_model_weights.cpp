@@ -1,0 +1,280 @@
+// Weights through files: a PyTorch network with the published module structure (saved as
+// safetensors by tools/) imported here reproduces PyTorch's outputs on a recorded episode, its
+// variants are recognised and mapped, bad files are named, and export/import round-trip.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <lookaround/adapters/model_weights.hpp>
+#include <lookaround/nn/categorical.hpp>
+#include <support/fixture.hpp>
+
+using namespace lookaround;
+using namespace lookaround::adapters;
+using Catch::Matchers::Contains;
+
+namespace {
+using MwSmall = Geometry<2, 4, 8, 8, 3>;  // tools/fixtures/published_weights.py
+using MwModel = model::LookAroundModel<MwSmall, paper_actions, float>;
+const std::string mw_dir = std::string(LOOKAROUND_FIXTURES_DIR) + "/weights/";
+
+// Rewrites a parsed file: `edit` may rename (return the new name), drop (return "") or change
+// the values and shape of each tensor; metadata replaced by `meta`.
+template <class F>
+std::vector<std::byte> mw_rewrite(const SafetensorsView& v, F edit,
+                                  const std::map<std::string, std::string>& meta) {
+  std::vector<std::vector<float>> values;
+  std::vector<SafetensorsOut> out;
+  values.reserve(v.tensors.size());
+  for (const auto& t : v.tensors) {
+    std::vector<float> x(t.elements);
+    safetensors_to_float(t, x.data());
+    std::vector<std::uint64_t> shape = t.shape;
+    const std::string name = edit(t.name, x, shape);
+    if (name.empty()) continue;
+    values.push_back(std::move(x));
+    out.push_back({name, shape, values.back().data(), t.dtype == "I64" ? "I64" : "F32"});
+  }
+  return safetensors_bytes(out, meta);
+}
+
+// Runs the recorded episode; compares with the fixture's outputs under `tag`.
+void mw_check_episode(MwModel& m, const testing::Fixture& f, const std::string& tag) {
+  m.set_training(false);
+  MwModel::StepCache c[4];
+  for (int t = 0; t < 4; ++t) {
+    CAPTURE(tag, t);
+    const std::string k = std::to_string(t);
+    m.step(f["im/" + k].as_batch<float>(), f["pro/" + k].as_batch<float>(), t,
+           t == 0 ? m.zero_state(2) : c[t - 1].state, c[t]);
+    const auto probs = nn::Categorical<float>(c[t].logits).probs();
+    const auto want_probs = f[tag + "probs/" + k].as_batch<float>();
+    const auto want_pred = f[tag + "pred/" + k].as_batch<float>();
+    CHECK(testing::max_abs_diff(probs, want_probs) < 1e-4);
+    CHECK(testing::max_abs_diff(c[t].value, f[tag + "value/" + k].as_batch<float>()) < 1e-4);
+    CHECK(testing::max_abs_diff(c[t].prediction, want_pred) < 1e-4);
+    // Not degenerate: the policy is not uniform and the predictions vary.
+    CHECK(want_probs.maxCoeff() - want_probs.minCoeff() > 1e-2f);
+    CHECK(want_pred.cwiseAbs().maxCoeff() > 1e-2f);
+  }
+}
+
+bool mw_has_note(const std::vector<std::string>& notes, const std::string& part) {
+  for (const auto& n : notes)
+    if (n.find(part) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+TEST_CASE("weights: a PyTorch network saved by tools/ reproduces PyTorch's episode",
+          "[weights][pytorch]") {
+  const testing::Fixture f(mw_dir + "published_small_episode.lkfx");
+  const auto path = mw_dir + "published_small.safetensors";
+  MwModel m(options_for(weights_layout(path)));
+  const auto loaded = load_model_weights(m, path);
+  CHECK(loaded.format == "safetensors");
+  CHECK(mw_has_note(loaded.notes, "LSTM named 'aggregate.*' (published)"));
+  CHECK(mw_has_note(loaded.notes, "act with the time input"));
+  CHECK(mw_has_note(loaded.notes, "decoder on the L1-normalised h"));
+  mw_check_episode(m, f, "");
+}
+
+TEST_CASE("weights: the variant without time input, LSTM 'lstm', decoder on h is mapped",
+          "[weights][pytorch]") {
+  const testing::Fixture f(mw_dir + "published_small_episode.lkfx");
+  const SafetensorsFile file(mw_dir + "published_small.safetensors");
+  const auto bytes = mw_rewrite(
+      file.view(),
+      [](const std::string& name, std::vector<float>& x, std::vector<std::uint64_t>& shape) {
+        if (name == "act.0.weight" || name == "critic.0.weight") {  // drop the time column
+          std::vector<float> y;
+          for (std::uint64_t r = 0; r < shape[0]; ++r)
+            for (std::uint64_t c = 0; c + 1 < shape[1]; ++c) y.push_back(x[r * shape[1] + c]);
+          x = y;
+          shape[1] -= 1;
+        }
+        return name.starts_with("aggregate.") ? "lstm." + name.substr(10) : name;
+      },
+      {{"normalize_decoder_input", "false"}});
+  const auto view = parse_safetensors(bytes.data(), bytes.size());
+  const auto layout = layout_of(view);
+  CHECK(layout.lstm == "lstm");
+  CHECK(layout.act_inputs == 259);
+  CHECK(layout.critic_inputs == 259);
+  MwModel m(options_for(layout));
+  CHECK_FALSE(m.options().normalize_decoder_input);
+  const auto notes = load_safetensors_into(m, view);
+  CHECK(mw_has_note(notes, "mapped to 'aggregate.*'"));
+  CHECK(mw_has_note(notes, "act without the time input"));
+  CHECK(mw_has_note(notes, "critic without the time input"));
+  CHECK(mw_has_note(notes, "decoder on h"));
+  mw_check_episode(m, f, "variant/");
+  // The same file into a model whose decoder reads the normalised h is refused by name.
+  MwModel published;
+  CHECK_THROWS_WITH(load_safetensors_into(published, view),
+                    Contains("wrong variant") && Contains("normalize_decoder_input = false"));
+}
+
+TEST_CASE("weights: a file that does not fit names the tensor", "[weights][malformed]") {
+  const SafetensorsFile file(mw_dir + "published_small.safetensors");
+  const auto& v = file.view();
+  auto load = [](const std::vector<std::byte>& b, const WeightsOptions& o = {}) {
+    const auto view = parse_safetensors(b.data(), b.size());
+    MwModel m;
+    return load_safetensors_into(m, view, o);
+  };
+  const std::map<std::string, std::string> meta;
+  using Shape = std::vector<std::uint64_t>;
+  const auto missing = mw_rewrite(
+      v, [](const std::string& n, auto&, Shape&) { return n == "fuse.2.bias" ? std::string() : n; },
+      meta);
+  CHECK_THROWS_WITH(load(missing), Contains("missing tensor 'fuse.2.bias'"));
+  const auto wrapped = mw_rewrite(
+      v, [](const std::string& n, auto&, Shape&) { return "module." + n; }, meta);
+  CHECK_THROWS_WITH(load(wrapped), Contains("missing tensor 'sense_im.0.weight'") &&
+                                       Contains("did you mean to strip the prefix 'module.'"));
+  MwModel stripped;
+  const auto wrapped_view = parse_safetensors(wrapped.data(), wrapped.size());
+  CHECK_NOTHROW(load_safetensors_into(stripped, wrapped_view, {"module."}));
+  const auto extra = mw_rewrite(
+      v,
+      [](const std::string& n, auto&, Shape&) {
+        return n == "decode.1.bias" ? "module.decode.1.bias" : n;
+      },
+      meta);
+  CHECK_THROWS_WITH(load(extra), Contains("missing tensor 'decode.1.bias'"));
+  const auto also = mw_rewrite(
+      v,
+      [&](const std::string& n, auto&, Shape&) {
+        return n == "decode.1.bias" ? "decode.1.bias_extra" : n;
+      },
+      meta);
+  CHECK_THROWS_WITH(load(also), Contains("missing tensor 'decode.1.bias'"));
+  // An unexpected tensor beside complete weights.
+  const auto more = [&] {
+    std::vector<std::vector<float>> values;
+    std::vector<SafetensorsOut> out;
+    values.reserve(v.tensors.size() + 1);
+    for (const auto& t : v.tensors) {
+      values.emplace_back(t.elements);
+      safetensors_to_float(t, values.back().data());
+      out.push_back({t.name, t.shape, values.back().data(), t.dtype == "I64" ? "I64" : "F32"});
+    }
+    values.emplace_back(1, 1.0f);
+    out.push_back({"module.fuse.0.bias", {1}, values.back().data()});
+    return safetensors_bytes(out);
+  }();
+  CHECK_THROWS_WITH(load(more), Contains("unexpected tensor 'module.fuse.0.bias'") &&
+                                    Contains("did you mean 'fuse.0.bias'"));
+  const auto reshaped = mw_rewrite(
+      v,
+      [](const std::string& n, auto&, Shape& s) {
+        if (n == "fuse.0.weight") s = {272 * 2, 128};
+        return n;
+      },
+      meta);
+  CHECK_THROWS_WITH(load(reshaped),
+                    Contains("tensor 'fuse.0.weight' is [544, 128], the model's is [256, 272]"));
+  // Wrong dtype: an integer weight.
+  const auto ints = [&] {
+    std::vector<std::vector<float>> values;
+    std::vector<SafetensorsOut> out;
+    values.reserve(v.tensors.size());
+    for (const auto& t : v.tensors) {
+      values.emplace_back(t.elements);
+      safetensors_to_float(t, values.back().data());
+      out.push_back({t.name, t.shape, values.back().data(),
+                     t.dtype == "I64" || t.name == "sense_pro.0.weight" ? "I64" : "F32"});
+    }
+    return safetensors_bytes(out);
+  }();
+  CHECK_THROWS_WITH(load(ints), Contains("tensor 'sense_pro.0.weight' has dtype I64"));
+  // Another geometry: the small file into a sun360 model.
+  model::LookAroundModel<sun360> big;
+  CHECK_THROWS_WITH(load_safetensors_into(big, v),
+                    Contains("wrong geometry") && Contains("3-channel 8x8 views, 24 decoder maps"));
+}
+
+TEST_CASE("weights: export, import and native checkpoints round-trip", "[weights]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(LOOKAROUND_TEST_OUTPUT_DIR) / "weights_roundtrip";
+  fs::create_directories(dir);
+  model::LookAroundModel<sun360_16> a;
+  Rng rng(5);
+  a.reset_parameters(rng);
+  for (auto* b : a.buffers()) b->value.setRandom();
+  save_safetensors(a, dir / "a.safetensors", {{"mean", "1,2,3"}});
+  model::LookAroundModel<sun360_16> b;
+  const auto loaded = load_model_weights(b, dir / "a.safetensors");
+  CHECK(loaded.metadata.at("mean") == "1,2,3");
+  auto pa = a.parameters(), pb = b.parameters();
+  nn::append_parameters(pa, a.buffers());
+  nn::append_parameters(pb, b.buffers());
+  REQUIRE(pa.size() == pb.size());
+  for (std::size_t k = 0; k < pa.size(); ++k) {
+    CAPTURE(pa[k]->name);
+    if (pa[k]->name.ends_with("num_batches_tracked"))
+      CHECK(pb[k]->value(0, 0) == std::round(pa[k]->value(0, 0)));
+    else
+      CHECK(pa[k]->value == pb[k]->value);
+  }
+  // Through a native checkpoint and back: the same bytes as a direct export of the same model.
+  import_safetensors<sun360_16, paper_actions>(dir / "a.safetensors", dir / "a.ckpt");
+  CHECK(peek_checkpoint_shape(dir / "a.ckpt") ==
+        training::checkpoint_shape<sun360_16, paper_actions, float>());
+  model::LookAroundModel<sun360_16> c;
+  CHECK(load_model_weights(c, dir / "a.ckpt").format == "lookaround checkpoint");
+  export_safetensors<sun360_16, paper_actions>(dir / "a.ckpt", dir / "b.safetensors");
+  save_safetensors(c, dir / "c.safetensors", {{"mean", "1,2,3"}});
+  const SafetensorsFile fb(dir / "b.safetensors"), fc(dir / "c.safetensors");
+  REQUIRE(fb.view().tensors.size() == fc.view().tensors.size());
+  for (std::size_t k = 0; k < fb.view().tensors.size(); ++k) {
+    const auto &x = fb.view().tensors[k], &y = fc.view().tensors[k];
+    CHECK(x.name == y.name);
+    CHECK(x.shape == y.shape);
+    CHECK(std::memcmp(x.data, y.data, x.end - x.begin) == 0);
+  }
+  CHECK_THROWS_WITH(
+      (export_safetensors<modelnet_16, paper_actions>(dir / "a.ckpt", dir / "d.safetensors")),
+      Contains("another geometry"));
+}
+
+TEST_CASE("weights: a lookaround model and its outputs, exported for the PyTorch check",
+          "[weights][pytorch]") {
+  // tools/weights/check_export.py loads the model with load_state_dict(strict=True) and compares
+  // PyTorch's outputs on the recorded episode with the ones written here.
+  const testing::Fixture f(mw_dir + "published_small_episode.lkfx");
+  MwModel m;
+  Rng rng(11);
+  m.reset_parameters(rng);
+  for (auto* b : m.buffers())
+    if (b->name.ends_with("running_var"))
+      b->value = (b->value.array().setRandom().abs() + 0.5f).matrix();
+    else if (b->name.ends_with("running_mean"))
+      b->value = 0.1f * b->value.setRandom();
+  m.set_training(false);
+  std::vector<std::vector<float>> values;
+  std::vector<SafetensorsOut> out;
+  values.reserve(16);
+  MwModel::StepCache c[4];
+  for (int t = 0; t < 4; ++t) {
+    const std::string k = std::to_string(t);
+    m.step(f["im/" + k].as_batch<float>(), f["pro/" + k].as_batch<float>(), t,
+           t == 0 ? m.zero_state(2) : c[t - 1].state, c[t]);
+    auto add = [&](const std::string& name, const nn::Tensor<float>& x) {
+      values.emplace_back(x.data(), x.data() + x.size());
+      out.push_back({name,
+                     {static_cast<std::uint64_t>(x.rows()), static_cast<std::uint64_t>(x.cols())},
+                     values.back().data()});
+    };
+    add("probs/" + k, nn::Categorical<float>(c[t].logits).probs());
+    add("value/" + k, c[t].value);
+    add("pred/" + k, c[t].prediction);
+  }
+  const std::filesystem::path dir = LOOKAROUND_TEST_OUTPUT_DIR;
+  save_safetensors(m, dir / "exported_small.safetensors");
+  write_safetensors(dir / "exported_small_outputs.safetensors", out);
+  const SafetensorsFile back(dir / "exported_small.safetensors");
+  CHECK(back.view().tensors.size() == 50);
+  CHECK(back.view().find("fuse.3.num_batches_tracked")->dtype == "I64");
+  CHECK(back.view().find("sense_im.0.weight")->shape == std::vector<std::uint64_t>{64, 3, 5, 5});
+  CHECK(back.view().find("decode.4.weight")->shape == std::vector<std::uint64_t>{64, 24, 5, 5});
+}
