@@ -1,0 +1,139 @@
+// lookaround_weights and lookaround_inspect run as a user runs them: import a safetensors file
+// of the published network for sun360_16, export it back, inspect files, and name every error.
+#include <sys/wait.h>
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <lookaround/adapters/model_weights.hpp>
+#include <random>
+#include <sstream>
+
+using namespace lookaround;
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+
+namespace {
+struct WpRun {
+  int status;
+  std::string out, err;
+};
+std::string wp_slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+WpRun wp_run(const char* program, const std::string& args, const fs::path& dir) {
+  const std::string cmd = std::string("\"") + program + "\" " + args + " > \"" +
+                          (dir / "out.txt").string() + "\" 2> \"" + (dir / "err.txt").string() +
+                          "\"";
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, wp_slurp(dir / "out.txt"),
+          wp_slurp(dir / "err.txt")};
+}
+fs::path wp_dir() {
+  const fs::path d =
+      fs::temp_directory_path() / ("lookaround_weights_" + std::to_string(std::random_device{}()));
+  fs::create_directories(d);
+  return d;
+}
+std::string q(const fs::path& p) {
+  std::string s(1, '"');  // (built by appends: GCC 12 misreads "\"" + s + "\"" as overlapping)
+  s += p.string();
+  s += '"';
+  return s;
+}
+}  // namespace
+
+TEST_CASE("lookaround_weights imports, exports and inspects", "[apps][weights]") {
+  const fs::path dir = wp_dir();
+  model::LookAroundModel<sun360_16> a;
+  Rng rng(3);
+  a.reset_parameters(rng);
+  adapters::save_safetensors(a, dir / "a.safetensors", {{"mean", "119.16,107.68,95.12"}});
+
+  auto r = wp_run(LOOKAROUND_WEIGHTS,
+                  "import " + q(dir / "a.safetensors") + " " + q(dir / "a.ckpt"), dir);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("LSTM named 'aggregate.*' (published)") && Contains("wrote"));
+  CHECK(adapters::peek_checkpoint_shape(dir / "a.ckpt") ==
+        training::checkpoint_shape<sun360_16, paper_actions, float>());
+  model::LookAroundModel<sun360_16> b;
+  CHECK(adapters::load_model_weights(b, dir / "a.ckpt").metadata.at("mean") ==
+        "119.16,107.68,95.12");
+  CHECK(b.parameters()[0]->value == a.parameters()[0]->value);
+
+  r = wp_run(LOOKAROUND_WEIGHTS, "export " + q(dir / "a.ckpt") + " " + q(dir / "b.safetensors"),
+             dir);
+  REQUIRE(r.status == 0);
+  const adapters::SafetensorsFile fa(dir / "a.safetensors"), fb(dir / "b.safetensors");
+  REQUIRE(fa.view().tensors.size() == fb.view().tensors.size());
+  for (std::size_t k = 0; k < fa.view().tensors.size(); ++k) {
+    const auto &x = fa.view().tensors[k], &y = fb.view().tensors[k];
+    CHECK((x.name == y.name && x.shape == y.shape && x.dtype == y.dtype));
+    CHECK(std::memcmp(x.data, y.data, x.end - x.begin) == 0);
+  }
+
+  r = wp_run(LOOKAROUND_WEIGHTS, "inspect " + q(dir / "b.safetensors"), dir);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("fits sun360_16 (paper_actions, 5x5)") &&
+                        Contains("sense_im.0.weight") && Contains("[32, 3, 5, 5]"));
+  r = wp_run(LOOKAROUND_WEIGHTS, "inspect " + q(dir / "a.ckpt"), dir);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("lookaround checkpoint for 4x8 views of 3x16x16") &&
+                        Contains("fits sun360_16"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lookaround_weights names what is wrong", "[apps][weights]") {
+  const fs::path dir = wp_dir();
+  // A wrapped state_dict: the error suggests the prefix, --strip-prefix takes it.
+  model::LookAroundModel<modelnet_16> m;
+  const auto bytes = adapters::safetensors_from_model(m);
+  const auto view = adapters::parse_safetensors(bytes.data(), bytes.size());
+  std::vector<std::vector<float>> values;
+  std::vector<adapters::SafetensorsOut> out;
+  values.reserve(view.tensors.size());
+  for (const auto& t : view.tensors) {
+    values.emplace_back(t.elements);
+    adapters::safetensors_to_float(t, values.back().data());
+    out.push_back({"module." + t.name, t.shape, values.back().data(), t.dtype});
+  }
+  adapters::write_safetensors(dir / "wrapped.safetensors", out);
+  auto r = wp_run(LOOKAROUND_WEIGHTS,
+                  "import " + q(dir / "wrapped.safetensors") + " " + q(dir / "w.ckpt"), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("did you mean to strip the prefix 'module.'"));
+  r = wp_run(LOOKAROUND_WEIGHTS,
+             "import " + q(dir / "wrapped.safetensors") + " " + q(dir / "w.ckpt") +
+                 " --strip-prefix module.",
+             dir);
+  CHECK(r.status == 0);
+  // Truncated: named by the parser, no checkpoint written.
+  {
+    std::ofstream cut(dir / "cut.safetensors", std::ios::binary);
+    cut.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size() / 2));
+  }
+  r = wp_run(LOOKAROUND_WEIGHTS, "import " + q(dir / "cut.safetensors") + " " + q(dir / "cut.ckpt"),
+             dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("cut.safetensors: safetensors:"));
+  CHECK_FALSE(fs::exists(dir / "cut.ckpt"));
+  // A small network no installed geometry fits.
+  r = wp_run(LOOKAROUND_WEIGHTS,
+             "import " +
+                 q(std::string(LOOKAROUND_FIXTURES_DIR) + "/weights/published_small.safetensors") +
+                 " " + q(dir / "s.ckpt"),
+             dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("3-channel 8x8 views, 24 decoder maps"));
+  r = wp_run(LOOKAROUND_WEIGHTS,
+             "export " + q(dir / "wrapped.safetensors") + " " + q(dir / "x.safetensors"), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("not a lookaround checkpoint"));
+  r = wp_run(LOOKAROUND_WEIGHTS, "frobnicate", dir);
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("usage"));
+  fs::remove_all(dir);
+}
