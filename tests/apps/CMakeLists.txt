@@ -16,8 +16,11 @@ endif()
 if(TARGET lookaround_weights)
   list(APPEND app_tests test_weights_programs.cpp)
   list(APPEND app_libs lookaround::safetensors)
-  list(APPEND app_programs lookaround_weights)
-  list(APPEND app_defs LOOKAROUND_WEIGHTS="$<TARGET_FILE:lookaround_weights>")
+  list(APPEND app_programs lookaround_weights lookaround_inspect)
+  list(APPEND app_defs LOOKAROUND_WEIGHTS="$<TARGET_FILE:lookaround_weights>"
+       LOOKAROUND_INSPECT="$<TARGET_FILE:lookaround_inspect>"
+       $<$<BOOL:${LOOKAROUND_WITH_HDF5}>:LOOKAROUND_TEST_HDF5>
+       $<$<TARGET_EXISTS:lookaround::stb>:LOOKAROUND_TEST_PNG>)
 endif()
 if(app_tests)
   lookaround_add_test(test_apps ${app_tests} LIBS ${app_libs})

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <lookaround/adapters/model_weights.hpp>
+#include <lookaround/data/native_format.hpp>
+#include <lookaround/sidekicks/one_view_cache.hpp>
 #include <random>
 #include <sstream>
 
@@ -135,5 +137,58 @@ TEST_CASE("lookaround_weights names what is wrong", "[apps][weights]") {
   r = wp_run(LOOKAROUND_WEIGHTS, "frobnicate", dir);
   CHECK(r.status == 2);
   CHECK_THAT(r.err, Contains("usage"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("lookaround_inspect says what a file holds", "[apps][inspect]") {
+  const fs::path dir = wp_dir();
+  using G8 = Geometry<4, 8, 8, 8, 3>;
+  Dataset<G8> d;
+  d.category_names = {"indoor", "outdoor"};
+  d.train.viewgrids = ViewgridBatch<G8, std::uint8_t>(3, 100);
+  d.train.labels["category"] = {0, 1, 1};
+  d.test.viewgrids = ViewgridBatch<G8, std::uint8_t>(2, 50);
+  d.test.labels["category"] = {1, 0};
+  save_native(dir / "d.lkd", d);
+  auto r = wp_run(LOOKAROUND_INSPECT, q(dir / "d.lkd") + " --png " + q(dir / "first.png"), dir);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("native dataset") && Contains("2 categories: indoor outdoor") &&
+                        Contains("train 3 viewgrids, label category in [0, 1]") &&
+                        Contains("val   0 viewgrids") &&
+                        Contains("channel mean of train: 100.0000"));
+#ifdef LOOKAROUND_TEST_PNG
+  CHECK(fs::file_size(dir / "first_train.png") > 0);
+  CHECK(fs::file_size(dir / "first_test.png") > 0);
+  CHECK_FALSE(fs::exists(dir / "first_val.png"));
+#endif
+#ifdef LOOKAROUND_TEST_HDF5
+  r = wp_run(LOOKAROUND_INSPECT, q(std::string(LOOKAROUND_FIXTURES_DIR) + "/hdf5/tiny_sun360_8.h5"),
+             dir);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Contains("HDF5 dataset, sun360_8"));
+#endif
+  sidekicks::OneViewTables<G8> t(2);
+  for (std::size_t k = 0; k < t.view_error.size(); ++k) t.view_error[k] = 0.002f;
+  sidekicks::save_one_view_tables(dir / "t.cache", t, {2, 0xabc, 0xdef});
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "t.cache"), dir);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("one-view tables cache") && Contains("2 viewgrids") &&
+                        Contains("mean one-view error x1000: 2.000"));
+  model::LookAroundModel<modelnet_16> m;
+  adapters::save_safetensors(m, dir / "m.safetensors");
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "m.safetensors"), dir);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Contains("fits modelnet_16 (paper_actions, 5x5)"));
+  {
+    std::ofstream junk(dir / "junk.bin");
+    junk << "hello, this is not a lookaround file at all";
+  }
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "junk.bin"), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("not a file lookaround reads"));
+  fs::resize_file(dir / "d.lkd", 100);
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "d.lkd"), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("d.lkd"));
   fs::remove_all(dir);
 }
