@@ -2,6 +2,7 @@
 // safetensors by tools/) imported here reproduces PyTorch's outputs on a recorded episode, its
 // variants are recognised and mapped, bad files are named, and export/import round-trip.
 #include <catch2/catch.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <lookaround/adapters/model_weights.hpp>
 #include <lookaround/nn/categorical.hpp>
@@ -40,6 +41,7 @@ std::vector<std::byte> mw_rewrite(const SafetensorsView& v, F edit,
 void mw_check_episode(MwModel& m, const testing::Fixture& f, const std::string& tag) {
   m.set_training(false);
   MwModel::StepCache c[4];
+  double worst = 0;
   for (int t = 0; t < 4; ++t) {
     CAPTURE(tag, t);
     const std::string k = std::to_string(t);
@@ -51,10 +53,15 @@ void mw_check_episode(MwModel& m, const testing::Fixture& f, const std::string& 
     CHECK(testing::max_abs_diff(probs, want_probs) < 1e-4);
     CHECK(testing::max_abs_diff(c[t].value, f[tag + "value/" + k].as_batch<float>()) < 1e-4);
     CHECK(testing::max_abs_diff(c[t].prediction, want_pred) < 1e-4);
+    worst = std::max({worst, testing::max_abs_diff(probs, want_probs),
+                      testing::max_abs_diff(c[t].value, f[tag + "value/" + k].as_batch<float>()),
+                      testing::max_abs_diff(c[t].prediction, want_pred)});
     // Not degenerate: the policy is not uniform and the predictions vary.
     CHECK(want_probs.maxCoeff() - want_probs.minCoeff() > 1e-2f);
     CHECK(want_pred.cwiseAbs().maxCoeff() > 1e-2f);
   }
+  std::printf("weights parity %s: worst |lookaround - pytorch| over 4 glimpses = %.3g\n",
+              tag.empty() ? "(published)" : tag.c_str(), worst);
 }
 
 bool mw_has_note(const std::vector<std::string>& notes, const std::string& part) {
