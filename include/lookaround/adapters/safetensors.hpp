@@ -222,29 +222,40 @@ inline SafetensorsView parse_safetensors(const std::byte* bytes, std::size_t siz
   return view;
 }
 
+/// The same for a libFuzzer-style (const uint8_t*, size) buffer.
+inline SafetensorsView parse_safetensors(const std::uint8_t* bytes, std::size_t size) {
+  return parse_safetensors(reinterpret_cast<const std::byte*>(bytes), size);
+}
+
 /// A tensor's values as floats (F32, F16, BF16, F64 or I64), written to `out` (elements values).
 inline void safetensors_to_float(const SafetensorsTensor& t, float* out) {
   const std::byte* p = t.data;
-  for (std::uint64_t k = 0; k < t.elements; ++k) {
-    if (t.dtype == "F32") {
-      std::memcpy(&out[k], p + 4 * k, 4);
-    } else if (t.dtype == "F16" || t.dtype == "BF16") {
+  const std::uint64_t n = t.elements;
+  if (t.dtype == "F32") {
+    if (n) std::memcpy(out, p, 4 * n);  // (empty tensors may have null pointers)
+  } else if (t.dtype == "F16" || t.dtype == "BF16") {
+    const bool half = t.dtype == "F16";
+    for (std::uint64_t k = 0; k < n; ++k) {
       std::uint16_t h;
       std::memcpy(&h, p + 2 * k, 2);
-      out[k] = t.dtype == "F16" ? detail::half_to_float(h)
-                                : std::bit_cast<float>(static_cast<std::uint32_t>(h) << 16);
-    } else if (t.dtype == "F64") {
+      out[k] = half ? detail::half_to_float(h)
+                    : std::bit_cast<float>(static_cast<std::uint32_t>(h) << 16);
+    }
+  } else if (t.dtype == "F64") {
+    for (std::uint64_t k = 0; k < n; ++k) {
       double d;
       std::memcpy(&d, p + 8 * k, 8);
       out[k] = static_cast<float>(d);
-    } else if (t.dtype == "I64") {
+    }
+  } else if (t.dtype == "I64") {
+    for (std::uint64_t k = 0; k < n; ++k) {
       std::int64_t v;
       std::memcpy(&v, p + 8 * k, 8);
       out[k] = static_cast<float>(v);
-    } else {
-      throw SafetensorsError("safetensors: tensor '" + t.name + "' has dtype " + t.dtype +
-                             ", which cannot be read as float");
     }
+  } else {
+    throw SafetensorsError("safetensors: tensor '" + t.name + "' has dtype " + t.dtype +
+                           ", which cannot be read as float");
   }
 }
 
