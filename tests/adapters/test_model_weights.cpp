@@ -212,6 +212,11 @@ TEST_CASE("weights: export, import and native checkpoints round-trip", "[weights
   model::LookAroundModel<sun360_16> b;
   const auto loaded = load_model_weights(b, dir / "a.safetensors");
   CHECK(loaded.metadata.at("mean") == "1,2,3");
+  CHECK(channel_mean(loaded, 3) == std::vector<double>{1, 2, 3});
+  CHECK_THROWS_WITH(channel_mean(loaded, 1), Contains("has 3 values"));
+  CHECK_THROWS_WITH(channel_mean(LoadedWeights{"x", {}, {{"mean", "1,zz,3"}}}, 3),
+                    Contains("bad channel mean"));
+  CHECK_THROWS_WITH(channel_mean(LoadedWeights{}, 3), Contains("no channel mean"));
   auto pa = a.parameters(), pb = b.parameters();
   nn::append_parameters(pa, a.buffers());
   nn::append_parameters(pb, b.buffers());

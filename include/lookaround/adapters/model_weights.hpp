@@ -247,6 +247,35 @@ LoadedWeights load_model_weights(model::LookAroundModel<G, A, S>& model,
   return r;
 }
 
+/// The per-channel mean (0-255 scale) a file records as metadata "mean" ("119.16,107.68,95.12"),
+/// which deployment (Agent) subtracts; throws naming the file's problem when absent or malformed.
+inline std::vector<double> channel_mean(const LoadedWeights& w, std::size_t channels) {
+  auto it = w.metadata.find("mean");
+  if (it == w.metadata.end())
+    throw std::runtime_error(
+        "weights: no channel mean recorded (metadata 'mean'); give it with "
+        "tools/weights/convert_published.py --mean");
+  std::vector<double> out;
+  std::size_t at = 0;
+  const std::string& s = it->second;
+  while (at <= s.size()) {
+    const std::size_t comma = std::min(s.find(',', at), s.size());
+    try {
+      std::size_t used = 0;
+      const std::string field = s.substr(at, comma - at);
+      out.push_back(std::stod(field, &used));
+      if (used != field.size()) throw std::invalid_argument(field);
+    } catch (const std::exception&) {
+      throw std::runtime_error("weights: bad channel mean '" + s + "'");
+    }
+    at = comma + 1;
+  }
+  if (out.size() != channels)
+    throw std::runtime_error("weights: channel mean '" + s + "' has " + std::to_string(out.size()) +
+                             " values, the geometry has " + std::to_string(channels) + " channels");
+  return out;
+}
+
 /// The layout of a safetensors file (a native checkpoint has no variants: default layout).
 inline WeightsLayout weights_layout(const std::filesystem::path& path,
                                     const WeightsOptions& o = {}) {
