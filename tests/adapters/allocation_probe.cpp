@@ -31,3 +31,11 @@ void operator delete(void* p) noexcept {
 void operator delete(void* p, std::size_t) noexcept {
   std::free(p);
 }
+// The nothrow forms too (Catch2 uses them): every allocation form that pairs with the deletes
+// above must come from malloc, or AddressSanitizer reports a mismatch.
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  if (probing.load(std::memory_order_relaxed) && n > largest.load(std::memory_order_relaxed))
+    largest.store(n, std::memory_order_relaxed);
+  return std::malloc(n ? n : 1);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
