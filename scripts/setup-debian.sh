@@ -11,6 +11,7 @@ packages=(
   clang libclang-rt-14-dev    # the clang build and the libFuzzer targets (fuzz/, scripts/fuzz.sh)
   libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
+  nlohmann-json3-dev          # JSON for the safetensors weights adapter (LOOKAROUND_WITH_SAFETENSORS)
   libbenchmark-dev            # benchmarks (optional)
 )
 as_root=()
