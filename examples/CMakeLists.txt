@@ -4,11 +4,13 @@ target_link_libraries(lookaround_env_demo PRIVATE lookaround::lookaround)
 lookaround_warnings(lookaround_env_demo)
 install(TARGETS lookaround_env_demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# The paper's main experiment, end to end on procedural data (or a dataset file).
-if(TARGET lookaround::stb)
+# The paper's main experiment, end to end on procedural data (or a dataset file); flags through
+# CLI11 (Debian's header-only libcli11-dev).
+find_package(CLI11 CONFIG QUIET)
+if(TARGET lookaround::stb AND TARGET CLI11::CLI11)
   foreach(example sun360 modelnet)
     add_executable(lookaround_${example} ${example}/main.cpp)
-    target_link_libraries(lookaround_${example} PRIVATE lookaround::lookaround lookaround::stb)
+    target_link_libraries(lookaround_${example} PRIVATE lookaround::lookaround lookaround::stb CLI11::CLI11)
     if(TARGET lookaround::hdf5)
       target_link_libraries(lookaround_${example} PRIVATE lookaround::hdf5)
       target_compile_definitions(lookaround_${example} PRIVATE LOOKAROUND_HAVE_HDF5)
@@ -17,5 +19,6 @@ if(TARGET lookaround::stb)
     install(TARGETS lookaround_${example} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endforeach()
 else()
-  message(STATUS "lookaround: examples sun360/modelnet need libstb-dev (PNG output); skipped")
+  message(STATUS "lookaround: examples sun360/modelnet need libstb-dev (PNG output) and "
+                 "libcli11-dev (flags); skipped")
 endif()

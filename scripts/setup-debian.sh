@@ -6,6 +6,7 @@ packages=(
   cmake g++ make              # the toolchain
   libeigen3-dev               # the one dependency of the library
   catch2                      # tests
+  libcli11-dev                # the example programs' flags (header-only)
   libstb-dev                  # PNG/JPEG in and out (examples, data tools)
   libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)

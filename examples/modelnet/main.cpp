@@ -20,8 +20,8 @@ int main(int argc, char** argv) {
   // Objects keep the published phase-2 rates (scenes: 3e-4 and 3e-3). Measured (seed 1, whole
   // runs): at scenes' rates rnd-actions went 23.92 -> 23.65 but lookaround 22.32 -> 22.81, 3.6 %
   // below rnd-actions instead of 6.7 %; objects have no pole row for random motion to learn.
-  defaults.lr = 1e-4;
-  defaults.policy_lr = 1e-3;
+  defaults.train.lr = 1e-4;
+  defaults.train.policy_lr = 1e-3;
   return examples::run_example<modelnet>(
       argc, argv, "modelnet",
       "Trains one-view, rnd-actions, lookaround and lookaround+spl on procedural objects of\n"

@@ -1,13 +1,15 @@
 // The library in one include: everything that needs only Eigen and the standard library.
 // Not included here: PNG/JPEG and the pictures built on it (lookaround/io/png.hpp,
 // evaluation/error_plot.hpp, evaluation/convergence_plot.hpp, evaluation/episode_picture.hpp,
-// sidekicks/sidekick_pictures.hpp; link lookaround::stb) and the optional adapters under
-// lookaround/adapters/ (HDF5, OpenCV).
+// sidekicks/sidekick_pictures.hpp, experiment/ which writes them; link lookaround::stb) and the
+// optional adapters under lookaround/adapters/ (HDF5, OpenCV).
 #pragma once
 
 #include "lookaround/agent/agent.hpp"
+#include "lookaround/core/fingerprint.hpp"
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/core/random.hpp"
+#include "lookaround/core/shuffle.hpp"
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/data/native_format.hpp"
 #include "lookaround/env/look_around_env.hpp"
@@ -17,6 +19,7 @@
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/io/image.hpp"
 #include "lookaround/model/look_around_model.hpp"
+#include "lookaround/model/model_io.hpp"
 #include "lookaround/objects/object_dataset.hpp"
 #include "lookaround/objects/off_reader.hpp"
 #include "lookaround/policies/horizon_sweep_policy.hpp"
@@ -24,6 +27,8 @@
 #include "lookaround/policies/learned_policy.hpp"
 #include "lookaround/policies/peek_saliency_policy.hpp"
 #include "lookaround/policies/random_policy.hpp"
+#include "lookaround/rollout/episode_work.hpp"
+#include "lookaround/rollout/rollout.hpp"
 #include "lookaround/scenes/scene_dataset.hpp"
 #include "lookaround/sidekicks/demonstration_policy.hpp"
 #include "lookaround/sidekicks/demonstration_sidekick.hpp"

@@ -4,8 +4,8 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <lookaround/rollout/model_inputs.hpp>
 #include <lookaround/sidekicks/one_view_cache.hpp>
-#include <lookaround/training/episode.hpp>
 
 using namespace lookaround;
 using namespace lookaround::sidekicks;
@@ -55,7 +55,7 @@ TEST_CASE("one-view tables match single-view episodes in absolute coordinates",
       env.reset(std::vector<GridPosition>{start});
       nn::Tensor<float> v(1, Toy::view_size), p, target(1, Toy::grid_size);
       env.glimpses(v.data());
-      training::proprio_tensor(env, p);
+      rollout::proprio_tensor(env, p);
       env.targets(target.data());
       Model::StepCache c;
       m.step(v, p, 0, m.zero_state(1), c, {true, false, false});
@@ -73,7 +73,7 @@ TEST_CASE("one-view tables match single-view episodes in absolute coordinates",
           CHECK(t.error(k, i, Toy::view_index(e, a)) == Approx(sum / Toy::view_size));
         }
       // With the seen view pasted in, as the evaluation measures.
-      training::paste_seen_views(env, c.prediction);
+      rollout::paste_seen_views(env, c.prediction);
       CHECK(t.grid_error(k, i, true) == Approx(nn::mse_per_row(c.prediction, target)(0, 0)));
     }
   // Distinct views give distinct reconstructions: the table is not one row repeated.

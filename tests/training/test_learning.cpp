@@ -116,7 +116,7 @@ double train_toy(ToyModel m, const Dataset<Toy>& data, double* up_probability) {
     env.reset(starts);
     nn::Tensor<float> v(static_cast<Eigen::Index>(views.size()), Toy::view_size), p;
     env.glimpses(v.data());
-    training::proprio_tensor(env, p);
+    rollout::proprio_tensor(env, p);
     typename decltype(m)::StepCache c;
     m.step(v, p, 0, m.zero_state(v.rows()), c, {false, true, false});
     const auto probs = nn::Categorical<float>(c.logits).probs();

@@ -113,7 +113,7 @@ TEST_CASE("the supervised trainer learns the action its reward asks for") {
   const auto train = split(16, 7);
   const int wanted = paper_actions::index({1, -1});
   EpisodeReward<G, paper_actions, float> reward =
-      [&](const TransferEpisode<G, paper_actions, float>& ep, Env&, std::span<const std::size_t>) {
+      [&](const rollout::Rollout<G, paper_actions, float>& ep, Env&, std::span<const std::size_t>) {
         nn::Tensor<float> r(static_cast<Eigen::Index>(ep.actions[0].size()), 1);
         for (std::size_t b = 0; b < ep.actions[0].size(); ++b)
           r(static_cast<Eigen::Index>(b), 0) = ep.actions[0][b] == wanted ? 1.0f : 0.0f;

@@ -10,9 +10,8 @@
 
 #include "lookaround/env/look_around_env.hpp"
 #include "lookaround/model/look_around_model.hpp"
+#include "lookaround/model/model_io.hpp"
 #include "lookaround/nn/categorical.hpp"
-#include "lookaround/training/checkpoint.hpp"
-#include "lookaround/training/model_state.hpp"
 
 namespace lookaround {
 
@@ -26,15 +25,7 @@ class Agent {
   explicit Agent(const std::filesystem::path& checkpoint, model::ModelOptions options = {},
                  std::uint64_t seed = 1)
       : model_(options), rng_(seed) {
-    const auto ck = training::load_checkpoint<S>(checkpoint, training::checkpoint_shape<G, A, S>());
-    training::restore_tensors(model_.parameters(), ck);
-    training::restore_tensors(model_.buffers(), ck);
-    std::istringstream in(ck.value("mean"));
-    for (auto& m : mean_) {
-      std::string field;
-      if (!std::getline(in, field, ',')) throw std::runtime_error("checkpoint: bad channel mean");
-      m = std::stod(field);
-    }
+    mean_ = model::stored_mean<G::channels>(model::load_weights(model_, checkpoint));
     model_.set_training(false);
     reset();
   }

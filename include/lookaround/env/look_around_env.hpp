@@ -32,6 +32,8 @@ class LookAroundEnv {
   using actions = Actions;
   using Batch = ViewgridBatch<G, Scalar>;
   using ConstViewMap = typename Batch::ConstViewMap;
+  /// The scalar of glimpses, targets and the rewards hooks add (rollout/hooks.hpp).
+  using scalar = Scalar;
 
   /// The environment reads `viewgrids`, which must outlive it.
   explicit LookAroundEnv(const Batch& viewgrids)

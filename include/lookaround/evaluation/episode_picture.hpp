@@ -58,12 +58,12 @@ std::vector<EpisodeRecord<G>> record_episodes(model::LookAroundModel<G, A, S>& m
   env.reset(starts);  // checks the start views
   model.set_training(false);
   Rng rng(options.seed);
-  training::NoRewardShaping no_reward;
-  training::NoImitation no_imitation;
-  training::Episode<G, A, S> episode;
+  rollout::Rollout<G, A, S> episode;
   const int T = options.episode_length;
-  episode.run(model, env, T, policy, no_reward, no_imitation, picked, 0, rng, false,
-              options.memorize);
+  rollout::RolloutOptions ro;
+  ro.glimpses = T;
+  ro.memorize = options.memorize;
+  episode.run(model, env, policy, rng, ro);
   std::vector<S> agent(G::grid_size);
   for (std::size_t b = 0; b < picked.size(); ++b) {
     EpisodeRecord<G> r;

@@ -14,7 +14,8 @@
 
 #include "lookaround/evaluation/episode_errors.hpp"
 #include "lookaround/policies/random_policy.hpp"
-#include "lookaround/training/episode.hpp"
+#include "lookaround/rollout/episode_work.hpp"
+#include "lookaround/rollout/rollout.hpp"
 #include "lookaround/viewgrid/transforms.hpp"
 
 namespace lookaround::evaluation {
@@ -59,37 +60,27 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   EpisodeErrors errors(n, G::views, T);
   model.set_training(false);
   Rng rng(options.seed);
-  training::NoRewardShaping no_reward;
-  training::NoImitation no_imitation;
-  training::Episode<G, A, S> episode;
-  const std::size_t episodes = n * G::views;
-  std::vector<std::size_t> items;
-  std::vector<GridPosition> starts;
-  for (std::size_t lo = 0; lo < episodes; lo += options.batch_size) {
-    const std::size_t hi = std::min(episodes, lo + options.batch_size);
-    items.clear();
-    starts.clear();
-    for (std::size_t k = lo; k < hi; ++k) {
-      const int s = static_cast<int>(k % G::views);
-      items.push_back(k / G::views);
-      starts.push_back({s / G::azimuths, s % G::azimuths});
-    }
-    const auto batch = preprocess<S>(viewgrids.select(items), mean);
-    Env env(batch);
-    env.reset(starts);
-    episode.run(model, env, T, policy, no_reward, no_imitation, items, 0, rng, false,
-                options.memorize);
-    for (std::size_t k = lo; k < hi; ++k)
-      for (int t = 0; t < T; ++t) {
-        const double e = static_cast<double>(
-            episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(k - lo), 0));
-        if (!std::isfinite(e))
-          throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
-                                   " on viewgrid " + std::to_string(k / G::views));
-        errors.at(k / G::views, static_cast<int>(k % G::views), t) = e;
-      }
-    if (options.progress) options.progress(hi, episodes);
-  }
+  rollout::Rollout<G, A, S> episode;
+  rollout::RolloutOptions ro;
+  ro.glimpses = T;
+  ro.memorize = options.memorize;
+  const auto work = rollout::EpisodeWork<G>::every_start(n);
+  rollout::for_each_environment<A, S>(
+      work, viewgrids, mean, options.batch_size, [&](const rollout::WorkBatch& b, Env& env) {
+        episode.run(model, env, policy, rng, ro);
+        for (std::size_t r = 0; r < b.items.size(); ++r) {
+          const std::size_t k = b.first + r;
+          for (int t = 0; t < T; ++t) {
+            const double e = static_cast<double>(
+                episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(r), 0));
+            if (!std::isfinite(e))
+              throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
+                                       " on viewgrid " + std::to_string(k / G::views));
+            errors.at(k / G::views, static_cast<int>(k % G::views), t) = e;
+          }
+        }
+        if (options.progress) options.progress(b.first + b.items.size(), work.size());
+      });
   return errors;
 }
 

@@ -47,16 +47,18 @@ class Results {
   std::map<std::string, MethodResult> methods_;
 };
 
-namespace detail {
-inline std::string number(double v, const char* format = "%.2f") {
+/// A number for a table ("nan" when not finite), printf-formatted.
+inline std::string format_number(double v, const char* format = "%.2f") {
   if (!std::isfinite(v)) return "nan";
   char buf[64];
   std::snprintf(buf, sizeof buf, format, v);
   return buf;
 }
+/// A number for JSON: 6 significant digits, null when not finite.
 inline std::string json_number(double v) {
-  return std::isfinite(v) ? number(v, "%.6g") : "null";
+  return std::isfinite(v) ? format_number(v, "%.6g") : "null";
 }
+/// A JSON string literal, quotes, backslashes and control characters escaped.
 inline std::string json_string(const std::string& s) {
   std::string out = "\"";
   for (const char ch : s) {
@@ -73,6 +75,11 @@ inline std::string json_string(const std::string& s) {
     }
   }
   return out + "\"";
+}
+
+namespace detail {
+inline std::string number(double v, const char* format = "%.2f") {
+  return format_number(v, format);
 }
 inline std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
@@ -128,12 +135,11 @@ inline std::string to_json(const Results& r) {
   for (std::size_t k = 0; k < r.names().size(); ++k) {
     const MethodResult& m = r.at(r.names()[k]);
     out += k ? ",\n" : "\n";
-    out += "    " + detail::json_string(r.names()[k]) +
-           ": {\"average\": " + detail::json_number(m.average) +
-           ", \"adversarial\": " + detail::json_number(m.adversarial) + ", \"per_t\": [";
+    out += "    " + json_string(r.names()[k]) + ": {\"average\": " + json_number(m.average) +
+           ", \"adversarial\": " + json_number(m.adversarial) + ", \"per_t\": [";
     for (std::size_t t = 0; t < m.per_t.size(); ++t) {
       if (t) out += ", ";
-      out += detail::json_number(m.per_t[t]);
+      out += json_number(m.per_t[t]);
     }
     out += "]}";
   }

@@ -12,6 +12,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "lookaround/core/fingerprint.hpp"
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/policies/exploration_policy.hpp"
 #include "lookaround/saliency/graph_saliency.hpp"
@@ -86,21 +87,6 @@ class PeekSaliencyPolicy {
   }
 
  private:
-  // 64-bit FNV-1a over the viewgrid's bytes, eight at a time.
-  static std::uint64_t fingerprint(const void* data, std::size_t bytes) {
-    std::uint64_t h = 1469598103934665603ULL;
-    const auto* p = static_cast<const unsigned char*>(data);
-    std::size_t k = 0;
-    for (; k + 8 <= bytes; k += 8) {
-      std::uint64_t w;
-      std::memcpy(&w, p + k, 8);
-      h = (h ^ w) * 1099511628211ULL;
-      h ^= h >> 29;
-    }
-    for (; k < bytes; ++k) h = (h ^ p[k]) * 1099511628211ULL;
-    return h;
-  }
-
   template <class Env>
   void refresh(const Env& env) {
     using G = typename Env::geometry;
@@ -108,7 +94,7 @@ class PeekSaliencyPolicy {
     using S = std::remove_cvref_t<decltype(*grids.data())>;
     std::vector<std::uint64_t> keys(env.size());
     for (std::size_t i = 0; i < env.size(); ++i)
-      keys[i] = fingerprint(grids.grid(i).data(), sizeof(S) * G::grid_size);
+      keys[i] = fingerprint_bytes(grids.grid(i).data(), sizeof(S) * G::grid_size);
     if (cache_.size() + env.size() > max_cached) cache_.clear();
     // New viewgrids get an entry first (the map's nodes never move), filled in parallel; a
     // viewgrid repeated in the batch (one per start view) is scored once.

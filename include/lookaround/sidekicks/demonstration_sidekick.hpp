@@ -27,7 +27,7 @@ struct DemonstrationOptions {
   CoverageNormalization normalization = CoverageNormalization::all_pairs;
 };
 
-/// Satisfies training::Imitation. Items index the split the tables were computed from.
+/// Satisfies rollout::Imitation. Items index the split the tables were computed from.
 template <ViewgridGeometry G, ActionSpaceType A = paper_actions>
 class DemonstrationSidekick {
  public:

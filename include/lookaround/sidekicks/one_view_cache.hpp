@@ -11,6 +11,7 @@
 #include <string>
 #include <system_error>
 
+#include "lookaround/core/fingerprint.hpp"
 #include "lookaround/sidekicks/one_view_tables.hpp"
 
 namespace lookaround::sidekicks {
@@ -41,28 +42,6 @@ struct OneViewKey {
   std::uint64_t data = 0;   ///< fingerprint of the viewgrids
   std::uint64_t model = 0;  ///< fingerprint of the checkpoint
   friend bool operator==(const OneViewKey&, const OneViewKey&) = default;
-};
-
-/// A 64-bit FNV-1a style hash over 8-byte words (bytes beyond the last whole word one by one).
-class Fingerprint {
- public:
-  void bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    std::size_t k = 0;
-    for (; k + 8 <= n; k += 8) {
-      std::uint64_t w;
-      std::memcpy(&w, p + k, 8);
-      mix(w);
-    }
-    for (; k < n; ++k) mix(p[k]);
-    mix(n);
-  }
-  void u64(std::uint64_t v) { mix(v); }
-  std::uint64_t value() const { return h_; }
-
- private:
-  void mix(std::uint64_t w) { h_ = (h_ ^ w) * 0x100000001b3ULL; }
-  std::uint64_t h_ = 0xcbf29ce484222325ULL;
 };
 
 template <ViewgridGeometry G>

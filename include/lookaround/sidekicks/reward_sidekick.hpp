@@ -42,7 +42,7 @@ inline RewardSidekickOptions modelnet_reward_options() {
   return o;
 }
 
-/// Satisfies training::RewardShaper. Items index the split the maps were made from (the
+/// Satisfies rollout::RewardShaper. Items index the split the maps were made from (the
 /// training split). Maps are in absolute view coordinates: the sidekick is part of the
 /// environment and the agent never sees absolute azimuths.
 template <ViewgridGeometry G>
@@ -109,13 +109,13 @@ class RewardSidekick {
 
   /// Adds the score left at each item's new view, then clears that view's neighbourhood.
   template <class Env>
-  void rewards(const Env& env, int, std::span<float> out) {
+  void rewards(const Env& env, int, std::span<typename Env::scalar> out) {
     if (out.size() != env.size() || left_.size() != env.size() * views)
       throw std::logic_error("RewardSidekick::rewards: batch size differs from begin_episode's");
     for (std::size_t b = 0; b < env.size(); ++b) {
       const GridPosition p = env.position(b);
-      out[b] +=
-          static_cast<float>(scale_ * left_[b * views + G::view_index(p.elevation, p.azimuth)]);
+      out[b] += static_cast<typename Env::scalar>(
+          scale_ * left_[b * views + G::view_index(p.elevation, p.azimuth)]);
       clear(b, p);
     }
   }

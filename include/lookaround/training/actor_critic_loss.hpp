@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "lookaround/nn/categorical.hpp"
-#include "lookaround/training/episode.hpp"
+#include "lookaround/rollout/rollout.hpp"
 
 namespace lookaround::training {
 
@@ -67,10 +67,21 @@ std::vector<nn::Tensor<S>> transition_rewards(const std::vector<nn::Tensor<S>>& 
   return reward;
 }
 
+/// Centres a (batch, 1) advantage on its batch mean and divides it by its batch standard
+/// deviation (unbiased, + 1e-8); a batch of one is left as it is.
+template <class S>
+void normalize_advantage(nn::Tensor<S>& adv) {
+  const Eigen::Index B = adv.rows();
+  if (B < 2) return;
+  const S mean = adv.mean();
+  const S sd = std::sqrt((adv.array() - mean).square().sum() / static_cast<S>(B - 1));
+  adv = (adv.array() - mean) / (sd + S(1e-8));
+}
+
 /// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
 /// returns the loss terms. The model must still hold the state `ep` was run with.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
-LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G, A, S>& ep,
+LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::Rollout<G, A, S>& ep,
                         const LossOptions& o) {
   using Tensor = nn::Tensor<S>;
   const int T = ep.length;
@@ -94,11 +105,7 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const Episode<G,
     } else {
       adv[t] = ret[t] - value(t);
     }
-    if (o.normalize_advantage && B > 1) {
-      const S mean = adv[t].mean();
-      const S sd = std::sqrt((adv[t].array() - mean).square().sum() / static_cast<S>(B - 1));
-      adv[t] = (adv[t].array() - mean) / (sd + S(1e-8));
-    }
+    if (o.normalize_advantage) normalize_advantage(adv[t]);
   }
 
   Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went;

@@ -1,39 +1,19 @@
-// Moving a model's parameters and buffers, an Adam's state and an Rng into and out of a
-// Checkpoint, with errors that name the parameter that does not fit.
+// Moving an Adam's state and an Rng into and out of a Checkpoint (a model's weights move
+// through model/model_io.hpp).
 #pragma once
 
 #include <sstream>
 #include <string>
 
 #include "lookaround/core/random.hpp"
+#include "lookaround/model/model_io.hpp"
 #include "lookaround/optim/adam.hpp"
-#include "lookaround/training/checkpoint.hpp"
 
 namespace lookaround::training {
 
-template <class S>
-void store_tensors(const nn::ParameterList<S>& list, Checkpoint<S>& ck) {
-  for (const auto* p : list) ck.tensors[p->name] = p->value;
-}
-
-/// Copies every listed parameter's value from the checkpoint; a missing name or another shape
-/// is an error (the model was built differently).
-template <class S>
-void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) {
-  for (auto* p : list) {
-    auto it = ck.tensors.find(p->name);
-    if (it == ck.tensors.end())
-      throw std::runtime_error("checkpoint has no tensor '" + p->name + "'");
-    if (it->second.rows() != p->value.rows() || it->second.cols() != p->value.cols())
-      throw std::runtime_error(
-          "checkpoint tensor '" + p->name + "' is " + std::to_string(it->second.rows()) + "x" +
-          std::to_string(it->second.cols()) + ", the model's is " +
-          std::to_string(p->value.rows()) + "x" + std::to_string(p->value.cols()));
-    if (!it->second.allFinite())
-      throw std::runtime_error("checkpoint tensor '" + p->name + "' holds NaN or infinity");
-    p->value = it->second;
-  }
-}
+// Parameters and buffers move through model/model_io.hpp.
+using model::restore_tensors;
+using model::store_tensors;
 
 template <class S>
 void store_optimizer(const optim::Adam<S>& adam, Checkpoint<S>& ck) {

@@ -14,12 +14,15 @@
 #include <string>
 #include <vector>
 
+#include "lookaround/core/shuffle.hpp"
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/optim/clip_grad_norm.hpp"
 #include "lookaround/policies/learned_policy.hpp"
+#include "lookaround/rollout/episode_work.hpp"
 #include "lookaround/training/actor_critic_loss.hpp"
 #include "lookaround/training/model_state.hpp"
 #include "lookaround/training/progress.hpp"
+#include "lookaround/training/trainer_hooks.hpp"
 
 namespace lookaround::training {
 
@@ -130,10 +133,7 @@ class Trainer {
       const double t0 = progress.seconds();
       EpochRecord rec;
       rec.epoch = epoch + 1;
-      std::vector<std::size_t> order(data.train.size());
-      std::iota(order.begin(), order.end(), std::size_t{0});
-      for (std::size_t k = order.size(); k > 1; --k)
-        std::swap(order[k - 1], order[uniform_index(rng_, k)]);
+      const std::vector<std::size_t> order = shuffled_order(data.train.size(), rng_);
       model_.set_training(true);
       for (long b = 0; b < batches; ++b) {
         const std::vector<std::size_t> items(order.begin() + b * o_.batch_size,
@@ -163,9 +163,12 @@ class Trainer {
     batch_ = preprocess<S>(split.viewgrids.select(items), mean_);
     Env env(batch_);
     reset(env, rng_);
-    const bool learn = o_.episode_length > 1 && Explore::learned;
-    episode_.run(model_, env, o_.episode_length, explore_, reward_, imitate_, items, epoch, rng_,
-                 learn, false, epoch < o_.random_warmup_epochs);
+    rollout::RolloutOptions ro;
+    ro.glimpses = o_.episode_length;
+    ro.learn_policy = o_.episode_length > 1 && Explore::learned;
+    ro.random_motion = epoch < o_.random_warmup_epochs;
+    ro.epoch = epoch;
+    episode_.run(model_, env, explore_, rng_, ro, reward_, imitate_, items);
     adam_->zero_grad();
     const LossStats s = backpropagate(model_, episode_, o_.loss);
     if (!std::isfinite(s.total()))
@@ -196,44 +199,38 @@ class Trainer {
     } else {
       passes.assign(static_cast<std::size_t>(o_.val_starts), std::nullopt);
     }
+    const std::size_t npasses = passes.size();
+    rollout::RolloutOptions ro;
+    ro.glimpses = o_.episode_length;
+    ro.memorize = true;
     double sum = 0;
-    for (const auto& start : passes)
-      for (std::size_t lo = 0; lo < n; lo += static_cast<std::size_t>(o_.batch_size)) {
-        std::vector<std::size_t> items;
-        for (std::size_t i = lo; i < std::min(n, lo + o_.batch_size); ++i) items.push_back(i);
-        sum += validation_batch(split, items, start, eval, vrng);
-      }
+    rollout::for_each_environment<A, S>(
+        rollout::EpisodeWork<G>::passes(n, std::move(passes)), split.viewgrids, mean_,
+        static_cast<std::size_t>(o_.batch_size), [&](const rollout::WorkBatch& b, Env& env) {
+          if (b.drawn()) reset(env, vrng);
+          episode_.run(model_, env, eval, vrng, ro);
+          sum += static_cast<double>(episode_.errors.back().sum());
+        });
     model_.set_training(true);
-    return n ? sum / static_cast<double>(n * passes.size()) : 0.0;
+    return n ? sum / static_cast<double>(n * npasses) : 0.0;
   }
 
   /// Everything needed to continue exactly: model, optimizer, RNG, counters, the data's mean.
   Checkpoint<S> checkpoint() const {
-    Checkpoint<S> ck;
-    ck.shape = checkpoint_shape<G, A, S>();
-    auto& m = const_cast<Model&>(model_);
-    store_tensors(m.parameters(), ck);
-    store_tensors(m.buffers(), ck);
+    Checkpoint<S> ck = model::weights_checkpoint(model_);
     store_optimizer(*adam_, ck);
     ck.meta["rng"] = rng_state(rng_);
     ck.meta["epochs_done"] = std::to_string(epochs_done_);
     ck.meta["iterations"] = std::to_string(iterations_);
     ck.meta["best_val_error"] = exact(best_val_);
     ck.meta["best_epoch"] = std::to_string(best_epoch_);
-    std::string mean;
-    for (double v : mean_) {
-      if (!mean.empty()) mean += ',';
-      mean += exact(v);
-    }
-    ck.meta["mean"] = mean;
+    model::store_mean(mean_, ck);
     ck.meta["episode_length"] = std::to_string(o_.episode_length);
     return ck;
   }
   /// Continues a run from a checkpoint written by checkpoint() / fit().
   void resume(const std::filesystem::path& path) {
-    const auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
-    restore_tensors(model_.parameters(), ck);
-    restore_tensors(model_.buffers(), ck);
+    const auto ck = model::load_weights(model_, path);
     restore_optimizer(*adam_, ck);
     restore_rng(rng_, ck.value("rng"));
     epochs_done_ = std::stoi(ck.value("epochs_done"));
@@ -267,21 +264,6 @@ class Trainer {
            uniform_int(rng, G::azimuths)};
     env.reset(starts);
   }
-  // Sum of the final errors of one batch of validation episodes.
-  double validation_batch(const DatasetSplit<G>& split, const std::vector<std::size_t>& items,
-                          const std::optional<GridPosition>& start, Explore& eval, Rng& vrng) {
-    const auto batch = preprocess<S>(split.viewgrids.select(items), mean_);
-    Env env(batch);
-    if (start)
-      env.reset(std::vector<GridPosition>(items.size(), *start));
-    else
-      reset(env, vrng);
-    NoRewardShaping no_reward;
-    NoImitation no_imitation;
-    episode_.run(model_, env, o_.episode_length, eval, no_reward, no_imitation, items, 0, vrng,
-                 false, true);
-    return static_cast<double>(episode_.errors.back().sum());
-  }
   void write_outputs(const EpochRecord& r, bool best) {
     if (o_.run_dir.empty()) return;
     std::filesystem::create_directories(o_.run_dir);
@@ -305,7 +287,7 @@ class Trainer {
   std::optional<optim::Adam<S>> adam_;
   std::array<double, G::channels> mean_{};
   ViewgridBatch<G, S> batch_;
-  Episode<G, A, S> episode_;
+  rollout::Rollout<G, A, S> episode_;
   std::vector<EpochRecord> history_;
   int epochs_done_ = 0, best_epoch_ = 0;
   long iterations_ = 0;

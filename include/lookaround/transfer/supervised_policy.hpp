@@ -11,10 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "lookaround/core/shuffle.hpp"
 #include "lookaround/nn/categorical.hpp"
 #include "lookaround/optim/adam.hpp"
 #include "lookaround/optim/clip_grad_norm.hpp"
 #include "lookaround/policies/learned_policy.hpp"
+#include "lookaround/training/actor_critic_loss.hpp"
 #include "lookaround/transfer/pose_estimation.hpp"
 #include "lookaround/transfer/task_model.hpp"
 
@@ -37,7 +39,7 @@ struct SupervisedOptions {
 /// The reward after the last glimpse, one per item: (batch, 1).
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 using EpisodeReward = std::function<nn::Tensor<S>(
-    const TransferEpisode<G, A, S>&, LookAroundEnv<G, A, S>&, std::span<const std::size_t>)>;
+    const rollout::Rollout<G, A, S>&, LookAroundEnv<G, A, S>&, std::span<const std::size_t>)>;
 
 /// -loss of model A's head of task k after T glimpses, on the items' labels in `split`. The
 /// episode's state is model A's (the policy model is a copy of model A's trunk).
@@ -46,10 +48,10 @@ EpisodeReward<G, A, S> task_reward(TaskModel<G, A, S>& task, std::size_t k,
                                    const DatasetSplit<G>& split, int T) {
   const TaskSpec spec = task.tasks().at(k);
   const std::vector<float>& labels = split.label(spec.label);
-  return [&task, k, spec, &labels, T](const TransferEpisode<G, A, S>& ep, LookAroundEnv<G, A, S>&,
+  return [&task, k, spec, &labels, T](const rollout::Rollout<G, A, S>& ep, LookAroundEnv<G, A, S>&,
                                       std::span<const std::size_t> items) {
     nn::Tensor<S> out;
-    task.outputs(k, T, ep.task_state(T - 1), out);
+    task.outputs(k, T, ep.state(T - 1), out);
     std::vector<float> y;
     for (std::size_t i : items) y.push_back(labels.at(i));
     return nn::Tensor<S>(-task_loss(spec, out, y));
@@ -60,10 +62,10 @@ EpisodeReward<G, A, S> task_reward(TaskModel<G, A, S>& task, std::size_t k,
 /// reconstruction after the last glimpse, seen views pasted in (needs decode_last).
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 EpisodeReward<G, A, S> pose_reward() {
-  return [](const TransferEpisode<G, A, S>& ep, LookAroundEnv<G, A, S>& env,
+  return [](const rollout::Rollout<G, A, S>& ep, LookAroundEnv<G, A, S>& env,
             std::span<const std::size_t>) {
-    nn::Tensor<S> rec = ep.agent.back().prediction, truth;
-    training::paste_seen_views(env, rec);
+    nn::Tensor<S> rec = ep.steps.back().prediction, truth;
+    rollout::paste_seen_views(env, rec);
     truth.resize(rec.rows(), G::grid_size);
     env.targets(truth.data());
     nn::Tensor<S> r(rec.rows(), 1);
@@ -104,7 +106,12 @@ std::vector<double> train_supervised_policy(model::LookAroundModel<G, A, S>& pol
   optim::Adam<S> adam(params, o.lr);
   Rng rng(o.seed);
   policies::LearnedPolicy sample;  // sampled motions while training
-  TransferEpisode<G, A, S> ep;
+  rollout::Rollout<G, A, S> ep;
+  rollout::RolloutOptions ro;
+  ro.glimpses = T;
+  ro.decode = decode_last ? rollout::Decode::last_step : rollout::Decode::never;
+  ro.errors = false;
+  ro.learn_policy = true;
   std::vector<std::size_t> order(train.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   std::size_t next = order.size();
@@ -114,8 +121,7 @@ std::vector<double> train_supervised_policy(model::LookAroundModel<G, A, S>& pol
   const S inv_b = S(1) / static_cast<S>(B);
   for (int it = 0; it < o.iterations; ++it) {
     if (next + static_cast<std::size_t>(B) > order.size()) {
-      for (std::size_t k = order.size(); k > 1; --k)
-        std::swap(order[k - 1], order[uniform_index(rng, k)]);
+      shuffle(order, rng);
       next = 0;
     }
     const std::vector<std::size_t> items(order.begin() + static_cast<std::ptrdiff_t>(next),
@@ -124,7 +130,7 @@ std::vector<double> train_supervised_policy(model::LookAroundModel<G, A, S>& pol
     const auto batch = preprocess<S>(train.viewgrids.select(items), mean);
     Env env(batch);
     env.reset(rng);
-    ep.run(policy_model, nullptr, env, T, sample, rng, true, decode_last);
+    ep.run(policy_model, env, sample, rng, ro);
     const Tensor R = reward(ep, env, items);
     if (R.rows() != B || R.cols() != 1)
       throw std::invalid_argument("train_supervised_policy: the reward must be (batch, 1)");
@@ -134,13 +140,9 @@ std::vector<double> train_supervised_policy(model::LookAroundModel<G, A, S>& pol
     dc.resize(0, 0);
     // The one reward comes at the end, so every step's return is R; the critic is the baseline.
     for (int t = T - 2; t >= 0; --t) {
-      const auto& c = ep.agent[static_cast<std::size_t>(t)];
+      const auto& c = ep.steps[static_cast<std::size_t>(t)];
       adv = R - c.value;
-      if (o.normalize_advantage) {
-        const S m = adv.mean();
-        const S sd = std::sqrt((adv.array() - m).square().sum() / static_cast<S>(B - 1));
-        adv = ((adv.array() - m) / (sd + S(1e-8))).matrix();
-      }
+      if (o.normalize_advantage) training::normalize_advantage(adv);
       wlogp = adv * -inv_b;
       went = Tensor::Constant(B, 1, static_cast<S>(-o.entropy_coeff) * inv_b);
       const nn::Categorical<S> dist(c.logits);

@@ -13,12 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "lookaround/core/shuffle.hpp"
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/optim/adam.hpp"
 #include "lookaround/policies/random_policy.hpp"
+#include "lookaround/rollout/rollout.hpp"
 #include "lookaround/transfer/task_head.hpp"
 #include "lookaround/transfer/task_loss.hpp"
-#include "lookaround/transfer/transfer_episode.hpp"
 
 namespace lookaround::transfer {
 
@@ -43,7 +44,11 @@ CollectedStates<S> collect_states(model::LookAroundModel<G, A, S>& trunk,
   trunk.set_training(false);
   Rng rng(seed);
   policies::RandomPolicy random;
-  TransferEpisode<G, A, S> ep;
+  rollout::Rollout<G, A, S> ep;
+  rollout::RolloutOptions ro;
+  ro.glimpses = T;
+  ro.decode = rollout::Decode::never;
+  ro.errors = false;
   CollectedStates<S> out;
   const std::size_t n = split.size() * episodes_per_item;
   out.h.assign(static_cast<std::size_t>(T), nn::Tensor<S>(static_cast<Eigen::Index>(n),
@@ -55,10 +60,10 @@ CollectedStates<S> collect_states(model::LookAroundModel<G, A, S>& trunk,
     const auto batch = preprocess<S>(split.viewgrids.select(items), mean);
     Env env(batch);
     env.reset(rng);
-    ep.run(trunk, nullptr, env, T, random, rng, false, false);
+    ep.run(trunk, env, random, rng, ro);
     for (int t = 0; t < T; ++t)
       out.h[static_cast<std::size_t>(t)].middleRows(
-          static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)) = ep.task_state(t);
+          static_cast<Eigen::Index>(lo), static_cast<Eigen::Index>(hi - lo)) = ep.state(t);
     out.items.insert(out.items.end(), items.begin(), items.end());
   }
   return out;
@@ -173,8 +178,7 @@ class TaskModel {
     std::vector<Tensor> best_values;
     const auto bs = static_cast<std::size_t>(std::max(1, o.batch_size));
     for (int epoch = 0; epoch < o.epochs; ++epoch) {
-      for (std::size_t k = order.size(); k > 1; --k)
-        std::swap(order[k - 1], order[uniform_index(rng, k)]);
+      shuffle(order, rng);
       for (std::size_t lo = 0; lo < order.size(); lo += bs) {
         const std::size_t hi = std::min(order.size(), lo + bs);
         xb.resize(static_cast<Eigen::Index>(hi - lo), x.cols());

@@ -13,6 +13,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "lookaround/rollout/episode_work.hpp"
+#include "lookaround/rollout/rollout.hpp"
 #include "lookaround/transfer/pose_estimation.hpp"
 #include "lookaround/transfer/task_model.hpp"
 #include "lookaround/transfer/transfer_metrics.hpp"
@@ -85,52 +87,42 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   if (task) task->trunk().set_training(false);
   Rng rng(o.seed);
   model::LookAroundModel<G, A, S>* trunk = task ? &task->trunk() : &agent;
-  TransferEpisode<G, A, S> ep;
-  const int per_grid = (G::views + o.start_stride - 1) / o.start_stride;
-  const std::size_t episodes = n * static_cast<std::size_t>(per_grid);
+  rollout::Rollout<G, A, S> ep;
+  ep.observer = trunk == &agent ? nullptr : trunk;  // model A's trunk sees the same glimpses
+  rollout::RolloutOptions ro;
+  ro.glimpses = T;
+  ro.decode = o.pose ? rollout::Decode::last_step : rollout::Decode::never;
+  ro.memorize = o.pose && o.memorize;
+  ro.errors = false;
+  const auto work = rollout::EpisodeWork<G>::every_start(n, o.start_stride, true);
+  const std::size_t episodes = work.size();
   std::vector<std::vector<float>> predicted(tasks.size()), truth(tasks.size());
   PoseError pose_sum;
   nn::Tensor<S> out, targets;
-  std::vector<std::size_t> items;
-  std::vector<GridPosition> starts;
-  for (std::size_t lo = 0; lo < episodes; lo += o.batch_size) {
-    const std::size_t hi = std::min(episodes, lo + o.batch_size);
-    items.clear();
-    starts.clear();
-    for (std::size_t k = lo; k < hi; ++k) {
-      const std::size_t i = k / static_cast<std::size_t>(per_grid);
-      const auto j = static_cast<int>(k % static_cast<std::size_t>(per_grid));
-      const int s = static_cast<int>((i + static_cast<std::size_t>(j * o.start_stride)) %
-                                     static_cast<std::size_t>(G::views));
-      items.push_back(i);
-      starts.push_back({s / G::azimuths, s % G::azimuths});
-    }
-    const auto batch = preprocess<S>(test.viewgrids.select(items), mean);
-    Env env(batch);
-    env.reset(starts);
-    ep.run(agent, trunk, env, T, policy, rng, false, o.pose);
-    for (std::size_t j = 0; task && j < tasks.size(); ++j) {
-      const TaskSpec& spec = task->tasks()[tasks[j]];
-      task->outputs(tasks[j], T, ep.task_state(T - 1), out);
-      const auto p = task_predictions(spec, out);
-      predicted[j].insert(predicted[j].end(), p.begin(), p.end());
-      for (std::size_t i : items) truth[j].push_back(test.label(spec.label)[i]);
-    }
-    if (o.pose) {
-      auto& rec = ep.agent.back().prediction;
-      if (o.memorize) training::paste_seen_views(env, rec);
-      targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
-      env.targets(targets.data());
-      for (Eigen::Index b = 0; b < targets.rows(); ++b) {
-        const PoseError e = mean_pose_error<G>(rec.row(b).data(), targets.row(b).data());
-        if (!std::isfinite(e.azimuth_deg) || !std::isfinite(e.elevation_deg))
-          throw std::runtime_error("evaluate_transfer: a non-finite pose error");
-        pose_sum.azimuth_deg += e.azimuth_deg;
-        pose_sum.elevation_deg += e.elevation_deg;
-      }
-    }
-    if (o.progress) o.progress(hi, episodes);
-  }
+  rollout::for_each_environment<A, S>(
+      work, test.viewgrids, mean, o.batch_size, [&](const rollout::WorkBatch& b, Env& env) {
+        ep.run(agent, env, policy, rng, ro);
+        for (std::size_t j = 0; task && j < tasks.size(); ++j) {
+          const TaskSpec& spec = task->tasks()[tasks[j]];
+          task->outputs(tasks[j], T, ep.state(T - 1), out);
+          const auto p = task_predictions(spec, out);
+          predicted[j].insert(predicted[j].end(), p.begin(), p.end());
+          for (std::size_t i : b.items) truth[j].push_back(test.label(spec.label)[i]);
+        }
+        if (o.pose) {
+          const auto& rec = ep.steps.back().prediction;  // seen views pasted in when memorize
+          targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
+          env.targets(targets.data());
+          for (Eigen::Index r = 0; r < targets.rows(); ++r) {
+            const PoseError e = mean_pose_error<G>(rec.row(r).data(), targets.row(r).data());
+            if (!std::isfinite(e.azimuth_deg) || !std::isfinite(e.elevation_deg))
+              throw std::runtime_error("evaluate_transfer: a non-finite pose error");
+            pose_sum.azimuth_deg += e.azimuth_deg;
+            pose_sum.elevation_deg += e.elevation_deg;
+          }
+        }
+        if (o.progress) o.progress(b.first + b.items.size(), episodes);
+      });
   TransferScores r;
   r.episodes = episodes;
   for (std::size_t j = 0; task && j < tasks.size(); ++j)

@@ -1,56 +1,27 @@
-// The examples' transfer stage (the paper's Table 1): model A's task heads on the rnd-actions
+// The experiment's transfer stage (the paper's Table 1): model A's task heads on the rnd-actions
 // trunk, the task-specific `supervised` policies, and every exploration policy's transfer scores,
 // printed and written to transfer.json and transfer.md in the run folder.
 #pragma once
 
 #include <cstdio>
 #include <fstream>
-#include <functional>
 #include <iostream>
-#include <lookaround/policies/large_action_policy.hpp>
-#include <lookaround/policies/learned_policy.hpp>
-#include <lookaround/policies/peek_saliency_policy.hpp>
-#include <lookaround/policies/random_policy.hpp>
-#include <lookaround/transfer/supervised_policy.hpp>
-#include <lookaround/transfer/transfer_evaluator.hpp>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "experiment.hpp"
+#include "lookaround/evaluation/results.hpp"
+#include "lookaround/experiment/methods.hpp"
+#include "lookaround/experiment/settings.hpp"
+#include "lookaround/policies/learned_policy.hpp"
+#include "lookaround/policies/random_policy.hpp"
+#include "lookaround/transfer/supervised_policy.hpp"
+#include "lookaround/transfer/transfer_evaluator.hpp"
 
-namespace lookaround::examples {
-
-struct TransferSettings {
-  std::size_t head_items = 0;  ///< training viewgrids model A's heads learn from (0 = all)
-  std::size_t episodes_per_item = 2;
-  int head_epochs = 40;
-  int supervised_iterations = 100;      ///< per task (REINFORCE batches)
-  int pose_supervised_iterations = 30;  ///< the pose reward decodes every episode: costly
-  int supervised_batch = 32;
-  std::size_t max_test_items = 0;   ///< test viewgrids of the task columns (0 = all)
-  std::size_t max_pose_items = 32;  ///< test viewgrids of the pose columns (0 = all)
-  int start_stride = 4;      ///< every 4th start view of each viewgrid, rotating over the split
-  std::optional<bool> pose;  ///< unset: scenes only (data without "light" labels)
-};
-
-/// The default stage and the --quick one (a smoke test of every path).
-inline TransferSettings transfer_settings(bool quick) {
-  TransferSettings t;
-  if (!quick) return t;
-  t.head_items = 48;
-  t.episodes_per_item = 1;
-  t.head_epochs = 5;
-  t.supervised_iterations = 2;
-  t.pose_supervised_iterations = 1;
-  t.supervised_batch = 8;
-  t.max_test_items = 4;
-  t.max_pose_items = 1;
-  t.start_stride = 1;
-  return t;
-}
+namespace lookaround::experiment {
 
 /// The tasks a dataset has labels for, in Table 1's order.
 template <ViewgridGeometry G>
@@ -85,7 +56,7 @@ inline std::string transfer_markdown(
     out << "| " << name << " |";
     for (const auto& c : columns) {
       const auto it = scores.find(c.first);
-      out << ' ' << (it == scores.end() ? std::string("-") : evaluation::detail::number(it->second))
+      out << ' ' << (it == scores.end() ? std::string("-") : evaluation::format_number(it->second))
           << " |";
     }
     out << '\n';
@@ -98,14 +69,15 @@ inline std::string transfer_markdown(
 /// the table); `mean`: the channel mean the models were trained with. `extra` adds learned
 /// agents (e.g. lookaround+spl) by name; the experiment's lookaround+spl models join by
 /// themselves when it has them. Returns the rows.
-template <ViewgridGeometry G, ActionSpaceType A>
+template <class Ex, ViewgridGeometry G>
 std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
-    Experiment<G, A>& ex, const Dataset<G>& task_data, const std::array<double, G::channels>& mean,
+    Ex& ex, const Dataset<G>& task_data, const std::array<double, G::channels>& mean,
     const TransferSettings& ts,
-    std::vector<std::pair<std::string, typename Experiment<G, A>::Model*>> extra = {}) {
-  using M = typename Experiment<G, A>::Model;
+    std::vector<std::pair<std::string, typename Ex::Model*>> extra = {}) {
+  using M = typename Ex::Model;
+  using A = typename M::actions;
   const ExperimentSettings& s = ex.settings();
-  const int T = s.episode_length;
+  const int T = s.episode_length();
   const auto tasks = transfer_tasks(task_data);
   const bool pose = ts.pose.value_or(!task_data.train.has_label("light"));
   if ((tasks.empty() && !pose) || task_data.test.size() == 0) {
@@ -115,7 +87,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   if (ex.spl_reward_model()) extra.emplace_back(spl_reward, ex.spl_reward_model());
   if (ex.spl_demo_model()) extra.emplace_back(spl_demo, ex.spl_demo_model());
   auto say = [&](const char* what, double sec) {
-    if (s.progress) std::fprintf(stderr, "transfer: %-28s %.0f s\n", what, sec);
+    if (s.train.progress) std::fprintf(stderr, "transfer: %-28s %.0f s\n", what, sec);
   };
 
   // Model A: heads on the rnd-actions trunk, from random-motion glimpses of the training split.
@@ -130,7 +102,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
     ho.episode_length = T;
     ho.episodes_per_item = ts.episodes_per_item;
     ho.epochs = ts.head_epochs;
-    ho.seed = s.seed;
+    ho.seed = s.train.seed;
     say("model A heads", timed([&] { task_model->fit(head_train, task_data.val, mean, ho); }));
   }
   transfer::TaskModel<G, A, float>* a = task_model ? &*task_model : nullptr;
@@ -140,7 +112,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   to.episode_length = T;
   to.max_viewgrids = ts.max_test_items;
   to.start_stride = ts.start_stride;
-  to.seed = s.seed;
+  to.seed = s.train.seed;
   auto po = to;
   po.pose = true;
   po.max_viewgrids = ts.max_pose_items;
@@ -179,7 +151,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   transfer::SupervisedOptions so;
   so.episode_length = T;
   so.batch_size = std::min<int>(ts.supervised_batch, static_cast<int>(head_train.size()));
-  so.seed = s.seed;
+  so.seed = s.train.seed;
   std::map<std::string, double> sup;
   const double sup_sec = timed([&] {
     for (std::size_t k = 0; k < tasks.size(); ++k) {
@@ -237,15 +209,14 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   std::cout << '\n' << md.str();
   std::ofstream(s.out / "transfer.md") << md.str();
   std::ofstream json(s.out / "transfer.json");
-  json << "{\n  \"dataset\": " << evaluation::detail::json_string(s.name)
-       << ",\n  \"glimpses\": " << T << ",\n  \"methods\": [\n";
+  json << "{\n  \"dataset\": " << evaluation::json_string(s.name) << ",\n  \"glimpses\": " << T
+       << ",\n  \"methods\": [\n";
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    json << "    {\"name\": " << evaluation::detail::json_string(rows[k].first)
-         << ", \"scores\": {";
+    json << "    {\"name\": " << evaluation::json_string(rows[k].first) << ", \"scores\": {";
     bool first = true;
     for (const auto& [name, v] : rows[k].second) {
-      json << (first ? "" : ", ") << evaluation::detail::json_string(name) << ": "
-           << evaluation::detail::json_number(v);
+      json << (first ? "" : ", ") << evaluation::json_string(name) << ": "
+           << evaluation::json_number(v);
       first = false;
     }
     json << "}}" << (k + 1 < rows.size() ? "," : "") << '\n';
@@ -254,17 +225,4 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   return rows;
 }
 
-/// The examples' call: the transfer stage with the default or --quick settings on the data
-/// `make` returns (when set) or on `fallback` (whose test split then needs the labels), the
-/// channel mean being `fallback`'s training mean. Returns its wall time in seconds.
-template <ViewgridGeometry G, ActionSpaceType A>
-double run_transfer_stage(Experiment<G, A>& ex, const std::function<Dataset<G>(bool)>& make,
-                          const Dataset<G>& fallback, bool quick) {
-  return timed([&] {
-    std::optional<Dataset<G>> made;
-    if (make) made = make(quick);
-    run_transfer(ex, made ? *made : fallback, fallback.mean(), transfer_settings(quick));
-  });
-}
-
-}  // namespace lookaround::examples
+}  // namespace lookaround::experiment

@@ -1,0 +1,352 @@
+// Experiment: the paper's protocol over any geometry. Pretrain the one-view model, train
+// rnd-actions (and optionally each heuristic baseline's own model), lookaround and lookaround+spl
+// (both sidekicks) from a shared random-motion warm-up, evaluate every method on the test split
+// from every start view, run the transfer tasks, and write the run folder (tables, JSON, CSV,
+// plots, pictures, checkpoints); a run folder resumes stage by stage.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "lookaround/evaluation/convergence_plot.hpp"
+#include "lookaround/experiment/evaluation_stage.hpp"
+#include "lookaround/experiment/methods.hpp"
+#include "lookaround/experiment/settings.hpp"
+#include "lookaround/experiment/stage_record.hpp"
+#include "lookaround/experiment/transfer_stage.hpp"
+#include "lookaround/model/model_io.hpp"
+#include "lookaround/sidekicks/one_view_cache.hpp"
+#include "lookaround/sidekicks/sidekick_pictures.hpp"
+
+namespace lookaround::experiment {
+
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions>
+class Experiment {
+ public:
+  using Model = model::LookAroundModel<G, A, float>;
+
+  explicit Experiment(ExperimentSettings s) : s_(std::move(s)) {
+    fs::create_directories(s_.out);
+    if (!s_.init_from.empty())
+      initialize_ = [path = s_.init_from](Model& m) { model::load_weights(m, path); };
+  }
+
+  /// Weights the one-view stage starts from instead of its random draw (e.g. a checkpoint or
+  /// another format's file); settings.init_from sets a native checkpoint's.
+  void initialize_with(std::function<void(Model&)> f) { initialize_ = std::move(f); }
+
+  /// Every stage in order, then the evaluation (results.*) and, when settings.transfer.run, the
+  /// transfer stage on `transfer_data()` (unset: `data`, whose test split then needs labels).
+  evaluation::Results run(const Dataset<G>& data, const ViewgridBatch<G, std::uint8_t>& test,
+                          const std::function<Dataset<G>()>& transfer_data = {}) {
+    train_one_view(data);
+    train_rnd_actions(data);
+    train_baselines(data);
+    train_lookaround(data);
+    if (s_.sidekicks) train_sidekicks(data);
+    write_convergence();
+    evaluation::Results r;
+    seconds_["evaluation"] = timed([&] { r = evaluate_all(test, data.mean()); });
+    if (s_.sidekicks) {
+      std::printf("\nepochs to reach lookaround's final validation error (of %d):",
+                  learned_epochs());
+      for (const std::string& m : {spl_reward, spl_demo}) {
+        const int e = epochs_to_lookaround(m);
+        std::printf(" %s %s", m.c_str(), e > 0 ? std::to_string(e).c_str() : "never");
+      }
+      std::printf("\n");
+    }
+    if (s_.transfer.run)
+      seconds_["transfer"] = timed([&] {
+        std::optional<Dataset<G>> made;
+        if (transfer_data) made = transfer_data();
+        run_transfer(*this, made ? *made : data, data.mean(), s_.transfer);
+      });
+    return r;
+  }
+
+  /// Phase 1: the one-view model (T = 1, reconstruction only).
+  void train_one_view(const Dataset<G>& data) {
+    stage(
+        "one-view", "one_view", one_view_,
+        [&](StageRecord& rec) {
+          Rng rng(s_.train.seed);
+          one_view_.reset_parameters(rng);
+          if (initialize_) initialize_(one_view_);
+          auto o = fixed_options("one_view");
+          o.episode_length = 1;
+          o.epochs = s_.one_view_epochs;
+          o.lr = s_.one_view_lr;
+          training::Trainer<G, A, float> t(one_view_, o);
+          t.fit(data);
+          rec.checkpoint = t.best_checkpoint().filename().string();
+          model::load_weights(one_view_, t.best_checkpoint());
+        },
+        false);
+  }
+
+  /// Phase 2 with random motions: the rnd-actions model. Its state after warmup_epochs epochs is
+  /// the branch point of every other phase-2 model.
+  void train_rnd_actions(const Dataset<G>& data) {
+    const StageRecord done = stage("rnd-actions", "rnd_actions", rnd_, [&](StageRecord& rec) {
+      rnd_ = one_view_;
+      auto o = fixed_options("rnd_actions");
+      o.epochs = std::min(s_.warmup_epochs, s_.rnd_epochs);
+      if (o.epochs > 0) {
+        training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
+        t.fit(data);
+        fs::copy_file(t.last_checkpoint(), s_.out / "branch.ckpt",
+                      fs::copy_options::overwrite_existing);
+        rec.branch_epochs = o.epochs;
+        rec.curve = val_curve(t.history());
+        branch_epochs_ = o.epochs;
+      }
+      // The trainer's history holds only the epochs after the branch.
+      for (double v : fit_fixed(data, o, rnd_, policies::RandomPolicy{}, false, rec))
+        rec.curve.push_back(v);
+    });
+    branch_epochs_ = done.branch_epochs;
+    rnd_curve_ = done.curve;
+  }
+
+  /// The heuristic baselines' own models (own_baseline_models): each trained end to end with its
+  /// own motions from the branch point for as many epochs as rnd-actions.
+  void train_baselines(const Dataset<G>& data) {
+    if (!s_.own_baseline_models) return;
+    for_each_heuristic<G>(data.mean(), [&](const std::string& name, auto policy) {
+      const std::string label = stage_label(name);
+      Model& m = baselines_[name];
+      stage(
+          name, label, m,
+          [&](StageRecord& rec) {
+            rec.curve = fit_fixed(data, fixed_options(label), m, policy, true, rec);
+          },
+          false);
+    });
+  }
+
+  /// Phase 2 with the learned policy: lookaround.
+  void train_lookaround(const Dataset<G>& data) {
+    train_learned(data, "lookaround", lookaround_, training::NoRewardShaping{},
+                  training::NoImitation{});
+  }
+
+  /// lookaround+spl: the same training with the reward sidekick, then with the demonstration
+  /// sidekick, both built from the one-view model's tables of the training split (cached in the
+  /// run folder), plus the paper's Fig. S1 pictures of the first training viewgrid.
+  void train_sidekicks(const Dataset<G>& data) {
+    const auto& train = data.train.viewgrids;
+    sidekicks::OneViewOptions vo;
+    vo.progress = s_.train.progress;
+    sidekicks::OneViewTables<G> tables;
+    seconds_["one-view tables"] = timed([&] {
+      tables = sidekicks::load_or_compute_one_view_tables(one_view_, s_.out / s_.name, "train",
+                                                          train, data.mean(), vo);
+    });
+    const auto scores = sidekicks::view_scores(tables.grid_errors(0, true));
+    const auto kept =
+        sidekicks::suppress_non_maxima(scores, G::elevations, G::azimuths,
+                                       s_.reward_sidekick.neighbourhood, s_.reward_sidekick.keep);
+    write_png(s_.out / "sidekick_reward_map.png",
+              sidekicks::reward_figure<G>(train, 0, scores, kept));
+    write_png(s_.out / "sidekick_coverage.png",
+              sidekicks::coverage_figure<G>(tables.coverage(0, s_.demonstration.normalization)));
+
+    if (s_.train.progress)
+      std::fprintf(stderr, "%s: bonus %g per score-1 view, halved every %d phase-2 epoch(s)\n",
+                   spl_reward.c_str(), s_.reward_sidekick.scale, s_.reward_sidekick.decay_every);
+    spl_reward_.emplace();
+    train_learned(data, spl_reward, *spl_reward_,
+                  sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),
+                  training::NoImitation{});
+    const auto d = demonstration_schedule();
+    if (s_.train.progress)
+      std::fprintf(stderr, "%s: t_sup %d in its first epoch, one less every %d epoch(s)\n",
+                   spl_demo.c_str(), demo_start(), d.drop_every);
+    spl_demo_.emplace();
+    train_learned(data, spl_demo, *spl_demo_, training::NoRewardShaping{},
+                  sidekicks::DemonstrationSidekick<G, A>::from_tables(tables, d));
+  }
+
+  /// The demonstration sidekick's options with t_sup's schedule laid over this run's epochs:
+  /// t_sup is demo_start (T - 1 unless set) in the first epoch after the branch point and falls
+  /// by one every demo_drop_every epochs (unless set: often enough to reach 0 within the run).
+  sidekicks::DemonstrationOptions demonstration_schedule() const {
+    auto d = s_.demonstration;
+    d.episode_length = s_.episode_length();
+    const int start = demo_start();
+    const int own = std::max(1, s_.lookaround_epochs - branch_epochs_);
+    d.drop_every = s_.demo_drop_every > 0 ? s_.demo_drop_every : std::max(1, own / (start + 1));
+    // The sidekick counts epochs from the start of phase 2, the shared ones included.
+    d.initial_supervised_steps = start + branch_epochs_ / d.drop_every;
+    return d;
+  }
+  /// t_sup in lookaround+spl-demo's first epoch after the branch point.
+  int demo_start() const { return s_.demo_start < 0 ? s_.episode_length() - 1 : s_.demo_start; }
+
+  /// Fig. S3: validation error per epoch of every phase-2 method (convergence.png and .csv).
+  void write_convergence() const {
+    if (curves_.empty()) return;
+    evaluation::write_convergence_plot(s_.out / "convergence.png", curves_);
+    std::ofstream csv(s_.out / "convergence.csv");
+    csv << "method,epoch,val_error_x1000\n";
+    for (const auto& c : curves_)
+      for (std::size_t k = 0; k < c.values.size(); ++k)
+        csv << c.name << ',' << k + 1 << ',' << c.values[k] << '\n';
+  }
+  /// Epoch (1-based, the shared random-motion epochs included) at which `name` first reached
+  /// lookaround's final validation error, 0 if it never did; -1 if either was not trained.
+  int epochs_to_lookaround(const std::string& name) const {
+    const auto* a = curve("lookaround");
+    const auto* b = curve(name);
+    if (!a || !b || a->empty()) return -1;
+    return evaluation::first_epoch_at_or_below(*b, a->back());
+  }
+  const std::vector<evaluation::Curve>& curves() const { return curves_; }
+  /// Epochs of the learned methods, the shared random-motion epochs included.
+  int learned_epochs() const { return std::max(s_.lookaround_epochs, branch_epochs_ + 1); }
+
+  /// Every method on the test viewgrids from every start view: the paper's table, written to
+  /// results.json, results.csv, error_vs_glimpse.png and episode_*.png in the run folder.
+  evaluation::Results evaluate_all(const ViewgridBatch<G, std::uint8_t>& test,
+                                   const std::array<double, G::channels>& mean) {
+    return evaluate_methods(*this, test, mean);
+  }
+
+  Model& one_view() { return one_view_; }
+  Model& rnd_actions() { return rnd_; }
+  /// The model a heuristic baseline (by its row's name) is evaluated with: its own, or
+  /// rnd-actions'.
+  Model& baseline(const std::string& name) {
+    const auto it = baselines_.find(name);
+    return it == baselines_.end() ? rnd_ : it->second;
+  }
+  Model& lookaround() { return lookaround_; }
+  /// The lookaround+spl models, null until train_sidekicks() ran.
+  Model* spl_reward_model() { return spl_reward_ ? &*spl_reward_ : nullptr; }
+  Model* spl_demo_model() { return spl_demo_ ? &*spl_demo_ : nullptr; }
+  /// Wall-clock seconds per stage (a resumed stage: the seconds it took when it ran).
+  const std::map<std::string, double>& seconds() const { return seconds_; }
+  const ExperimentSettings& settings() const { return s_; }
+
+ private:
+  /// Runs a stage, or loads it from the run folder when resuming and its record is there; the
+  /// record is written when it ran. `curve`: its validation curve joins the convergence plot.
+  template <class Train>
+  StageRecord stage(const std::string& name, const std::string& label, Model& model, Train&& train,
+                    bool curve = true) {
+    const fs::path done = s_.out / (label + ".done");
+    std::optional<StageRecord> rec;
+    if (s_.resume) rec = read_stage_record(done);
+    if (rec && fs::exists(s_.out / rec->checkpoint)) {
+      model::load_weights(model, s_.out / rec->checkpoint);
+      if (s_.train.progress)
+        std::fprintf(stderr, "%s: resumed from %s\n", name.c_str(),
+                     (s_.out / rec->checkpoint).string().c_str());
+    } else {
+      fs::remove(done);
+      rec.emplace();
+      rec->seconds = timed([&] { train(*rec); });
+      write_stage_record(done, *rec);
+    }
+    seconds_[name] = rec->seconds;
+    if (curve) curves_.push_back({name, rec->curve});
+    return *rec;
+  }
+
+  /// A fixed-policy stage's options: phase 2's without the policy's own rate and start
+  /// elevations. A fresh stage: metrics of an earlier run in the same folder would be appended.
+  training::TrainOptions fixed_options(const std::string& label) const {
+    for (const char* ext : {".csv", "_last.ckpt", "_best.ckpt"}) fs::remove(s_.out / (label + ext));
+    training::TrainOptions o = s_.train;
+    o.policy_lr = 0;
+    o.start_elevations.clear();
+    o.greedy_validation = false;
+    o.run_dir = s_.out;
+    o.label = label;
+    return o;
+  }
+  fs::path branch() const { return branch_epochs_ > 0 ? s_.out / "branch.ckpt" : fs::path(); }
+
+  /// Trains `model` with a fixed exploration policy from the branch point (from the one-view model
+  /// when there is none) up to rnd_epochs and loads its best epoch; returns the validation errors
+  /// x1000 of the epochs it trained. `new_best`: the branch's validation error (measured with
+  /// random motions) does not count as this policy's best.
+  template <class Policy>
+  std::vector<double> fit_fixed(const Dataset<G>& data, training::TrainOptions o, Model& model,
+                                Policy policy, bool new_best, StageRecord& rec) {
+    model = one_view_;
+    o.epochs = s_.rnd_epochs;
+    training::Trainer<G, A, float, Policy> t(model, o, std::move(policy));
+    if (!branch().empty()) {
+      t.resume(branch());
+      if (new_best) t.reset_best();
+    }
+    t.fit(data);
+    // No epoch after the branch (rnd_epochs <= warmup_epochs): the model is the branch's.
+    if (!t.history().empty()) {
+      model::load_weights(model, t.best_checkpoint());
+      rec.checkpoint = t.best_checkpoint().filename().string();
+    } else {
+      rec.checkpoint = branch().filename().string();
+    }
+    return val_curve(t.history());
+  }
+
+  /// Trains `model` with the learned policy and the given hooks from the branch point (the
+  /// rnd-actions state after the shared warm-up) up to lookaround_epochs in all.
+  template <class Reward, class Imitate>
+  void train_learned(const Dataset<G>& data, const std::string& name, Model& model, Reward reward,
+                     Imitate imitate) {
+    const std::string label = stage_label(name);
+    stage(name, label, model, [&](StageRecord& rec) {
+      model = one_view_;
+      auto o = fixed_options(label);
+      o.epochs = learned_epochs();  // one past the branch at least
+      o.policy_lr = s_.train.policy_lr;
+      o.start_elevations = s_.train.start_elevations;
+      o.greedy_validation = s_.greedy;  // choose the best epoch the way the test acts
+      training::Trainer<G, A, float, policies::LearnedPolicy, Reward, Imitate> t(
+          model, o, {}, std::move(reward), std::move(imitate));
+      if (!branch().empty()) {
+        t.resume(branch());
+        t.reset_best();
+        rec.curve.assign(
+            rnd_curve_.begin(),
+            rnd_curve_.begin() + std::min<std::ptrdiff_t>(t.epochs_done(), rnd_curve_.size()));
+      }
+      t.fit(data);
+      for (const auto& r : t.history()) rec.curve.push_back(1000 * r.val_error);
+      model::load_weights(model, t.best_checkpoint());
+      rec.checkpoint = t.best_checkpoint().filename().string();
+    });
+  }
+  static std::vector<double> val_curve(const std::vector<training::EpochRecord>& h) {
+    std::vector<double> v;
+    for (const auto& r : h) v.push_back(1000 * r.val_error);
+    return v;
+  }
+  const std::vector<double>* curve(const std::string& name) const {
+    for (const auto& c : curves_)
+      if (c.name == name) return &c.values;
+    return nullptr;
+  }
+
+  ExperimentSettings s_;
+  Model one_view_, rnd_, lookaround_;
+  std::optional<Model> spl_reward_, spl_demo_;
+  std::map<std::string, Model> baselines_;  ///< the heuristics' own models, by row name
+  int branch_epochs_ = 0;  ///< epochs of the rnd-actions checkpoint the learned methods start from
+  std::vector<double> rnd_curve_;
+  std::vector<evaluation::Curve> curves_;
+  std::map<std::string, double> seconds_;
+  std::function<void(Model&)> initialize_;
+};
+
+}  // namespace lookaround::experiment

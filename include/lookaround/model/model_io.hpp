@@ -1,0 +1,107 @@
+// A model's weights in and out of checkpoints (model/checkpoint.hpp): parameters and buffers by
+// name, the channel mean its inputs are centred with, and whole-file save and load.
+#pragma once
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "lookaround/model/checkpoint.hpp"
+#include "lookaround/model/look_around_model.hpp"
+
+namespace lookaround::model {
+
+using training::Checkpoint;
+using training::checkpoint_shape;
+using training::load_checkpoint;
+using training::save_checkpoint;
+
+template <class S>
+void store_tensors(const nn::ParameterList<S>& list, Checkpoint<S>& ck) {
+  for (const auto* p : list) ck.tensors[p->name] = p->value;
+}
+
+/// Copies every listed parameter's value from the checkpoint; a missing name or another shape
+/// is an error (the model was built differently).
+template <class S>
+void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) {
+  for (auto* p : list) {
+    auto it = ck.tensors.find(p->name);
+    if (it == ck.tensors.end())
+      throw std::runtime_error("checkpoint has no tensor '" + p->name + "'");
+    if (it->second.rows() != p->value.rows() || it->second.cols() != p->value.cols())
+      throw std::runtime_error(
+          "checkpoint tensor '" + p->name + "' is " + std::to_string(it->second.rows()) + "x" +
+          std::to_string(it->second.cols()) + ", the model's is " +
+          std::to_string(p->value.rows()) + "x" + std::to_string(p->value.cols()));
+    if (!it->second.allFinite())
+      throw std::runtime_error("checkpoint tensor '" + p->name + "' holds NaN or infinity");
+    p->value = it->second;
+  }
+}
+
+/// A model's parameters and buffers, in a checkpoint made for its geometry and actions.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
+  Checkpoint<S> ck;
+  ck.shape = checkpoint_shape<G, A, S>();
+  auto& m = const_cast<LookAroundModel<G, A, S>&>(model);  // the lists are read, not changed
+  store_tensors(m.parameters(), ck);
+  store_tensors(m.buffers(), ck);
+  return ck;
+}
+
+/// Loads the parameters and buffers of any checkpoint written for this geometry and actions
+/// (the trainer's, or save_weights'); returns the checkpoint for its metadata.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+Checkpoint<S> load_weights(LookAroundModel<G, A, S>& model, const std::filesystem::path& path) {
+  auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
+  restore_tensors(model.parameters(), ck);
+  restore_tensors(model.buffers(), ck);
+  return ck;
+}
+
+/// The channel mean in a checkpoint's metadata ("mean": comma-separated, exact doubles).
+template <std::size_t C, class S>
+void store_mean(const std::array<double, C>& mean, Checkpoint<S>& ck) {
+  std::string s;
+  for (double v : mean) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    if (!s.empty()) s += ',';
+    s += buf;
+  }
+  ck.meta["mean"] = s;
+}
+template <std::size_t C, class S>
+std::array<double, C> stored_mean(const Checkpoint<S>& ck) {
+  std::array<double, C> mean{};
+  std::istringstream in(ck.value("mean"));
+  for (auto& m : mean) {
+    std::string field;
+    if (!std::getline(in, field, ',')) throw std::runtime_error("checkpoint: bad channel mean");
+    std::size_t used = 0;
+    try {
+      m = std::stod(field, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != field.size())
+      throw std::runtime_error("checkpoint: bad channel mean '" + field + "'");
+  }
+  return mean;
+}
+
+/// Writes the model's parameters and buffers (and `mean` when given) to `path`.
+template <ViewgridGeometry G, ActionSpaceType A, class S, std::size_t C = G::channels>
+void save_weights(const std::filesystem::path& path, const LookAroundModel<G, A, S>& model,
+                  const std::array<double, C>* mean = nullptr) {
+  auto ck = weights_checkpoint(model);
+  if (mean) store_mean(*mean, ck);
+  save_checkpoint(path, ck);
+}
+
+}  // namespace lookaround::model

@@ -1,0 +1,152 @@
+// Rollout: T glimpses of a batch of episodes through one model under any exploration policy, the
+// one glimpse loop of training, validation, evaluation and transfer. It keeps every glimpse's
+// caches (backpropagation through time needs them) and, as asked, the errors after each glimpse.
+#pragma once
+
+#include <algorithm>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lookaround/env/look_around_env.hpp"
+#include "lookaround/model/look_around_model.hpp"
+#include "lookaround/nn/mse_loss.hpp"
+#include "lookaround/policies/exploration_policy.hpp"
+#include "lookaround/rollout/hooks.hpp"
+#include "lookaround/rollout/model_inputs.hpp"
+
+namespace lookaround::rollout {
+
+/// Which glimpses run DECODE (the costly part): training and evaluation need every one, pose
+/// estimation only the last, a trunk's states none.
+enum class Decode { every_step, last_step, never };
+
+struct RolloutOptions {
+  int glimpses = 4;  ///< T
+  Decode decode = Decode::every_step;
+  /// Paste seen views into each decoded prediction before its error (evaluation's "memorize
+  /// views"; the pasted values carry no gradient).
+  bool memorize = false;
+  bool errors = true;  ///< the MSE of each decoded prediction against the truth
+  /// ACT and critic outputs at every glimpse but the last (a policy that learns); ACT alone is
+  /// computed whenever the policy needs logits.
+  bool learn_policy = false;
+  /// Uniform random motions in place of the policy (the warm-up curriculum); demonstrated steps
+  /// still follow the demonstration.
+  bool random_motion = false;
+  int epoch = 0;  ///< passed to the hooks (sidekick schedules)
+};
+
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+struct Rollout {
+  using Model = model::LookAroundModel<G, A, S>;
+  using Env = LookAroundEnv<G, A, S>;
+  using Tensor = nn::Tensor<S>;
+
+  int length = 0;                                ///< T
+  std::vector<typename Model::StepCache> steps;  ///< one per glimpse
+  std::vector<std::vector<int>> actions;         ///< T-1 rows of one action per item
+  std::vector<char> from_model;                  ///< step's actions were sampled from ACT
+  std::vector<char> supervised;                  ///< step's actions were demonstrated
+  Tensor targets;                                ///< (batch, grid): truth in agent frames
+  std::vector<Tensor> errors;  ///< T of (batch, 1): MSE after each decoded glimpse, else empty
+  std::vector<Tensor> shaped;  ///< T-1 of (batch, 1): the reward hook's rewards
+  /// A second model stepping on the same glimpses (transfer's model A trunk), no heads; null:
+  /// none. Its caches are `observed`.
+  Model* observer = nullptr;
+  std::vector<typename Model::StepCache> observed;
+  Tensor views, proprio;       ///< scratch inputs
+  typename Model::State zero;  ///< the state before the first glimpse
+
+  /// Runs o.glimpses glimpses from the environment's current (reset) state with no hooks.
+  template <class Policy>
+  void run(Model& model, Env& env, Policy& policy, Rng& rng, const RolloutOptions& o) {
+    NoRewardShaping reward;
+    NoImitation imitate;
+    run(model, env, policy, rng, o, reward, imitate, {});
+  }
+
+  /// The same with a reward hook and a demonstration hook; `items` are the batch's indices into
+  /// the split the hooks' tables were made from.
+  template <class Policy, class Reward, class Imitate>
+  void run(Model& model, Env& env, Policy& policy, Rng& rng, const RolloutOptions& o,
+           Reward& reward, Imitate& imitate, std::span<const std::size_t> items) {
+    static_assert(policies::ExplorationPolicy<Policy, Env, S>,
+                  "Rollout: the policy must satisfy lookaround::policies::ExplorationPolicy");
+    static_assert(RewardShaper<Reward, Env>, "Rollout: Reward must satisfy RewardShaper");
+    static_assert(Imitation<Imitate, Env>, "Rollout: Imitate must satisfy Imitation");
+    const int T = o.glimpses;
+    if (T < 1)
+      throw std::invalid_argument("Rollout: glimpses must be >= 1, got " + std::to_string(T));
+    length = T;
+    const auto B = static_cast<Eigen::Index>(env.size());
+    const auto moves = static_cast<std::size_t>(T - 1);
+    steps.resize(static_cast<std::size_t>(T));
+    observed.resize(observer ? static_cast<std::size_t>(T) : 0);
+    errors.assign(static_cast<std::size_t>(T), Tensor());
+    actions.assign(moves, std::vector<int>(env.size(), 0));
+    shaped.assign(moves, Tensor::Zero(B, 1));
+    from_model.assign(moves, 0);
+    supervised.assign(moves, 0);
+    if (o.errors) {
+      targets.resize(B, G::grid_size);
+      env.targets(targets.data());
+    }
+    if constexpr (Reward::active) reward.begin_episode(env, items, o.epoch);
+    std::vector<S> extra(env.size());
+    for (int t = 0; t < T; ++t) {
+      const auto k = static_cast<std::size_t>(t);
+      auto& c = steps[k];
+      views.resize(B, G::view_size);
+      env.glimpses(views.data());
+      proprio_tensor(env, proprio);
+      const bool last = t == T - 1;
+      const bool heads = !last && (o.learn_policy || Policy::needs_logits);
+      const bool decode = o.decode == Decode::every_step || (last && o.decode == Decode::last_step);
+      if (t == 0) zero = model.zero_state(B);
+      model.step(views, proprio, t, t == 0 ? zero : steps[k - 1].state, c,
+                 {decode, heads, heads && o.learn_policy});
+      if (observer)
+        observer->step(views, proprio, t, t == 0 ? zero : observed[k - 1].state, observed[k],
+                       {false, false, false});
+      if (decode && o.memorize) paste_seen_views(env, c.prediction);
+      if (decode && o.errors) errors[k] = nn::mse_per_row(c.prediction, targets);
+      if (last) break;
+      auto& act = actions[k];
+      if constexpr (Imitate::active) {
+        if (imitate.supervises(t, o.epoch)) {
+          imitate.targets(env, items, t, act);
+          supervised[k] = 1;
+        }
+      }
+      if (!supervised[k]) {
+        if (o.random_motion) {
+          for (int& a : act) a = uniform_int(rng, A::size);
+        } else {
+          const policies::Choice<Env, S> choice{env, heads ? &c.logits : nullptr, t, T};
+          policy.choose(choice, act, rng);
+          from_model[k] = Policy::learned;
+        }
+      }
+      env.step(act);
+      if constexpr (Reward::active) {
+        std::fill(extra.begin(), extra.end(), S(0));
+        reward.rewards(env, t, std::span<S>(extra));
+        for (Eigen::Index b = 0; b < B; ++b) shaped[k](b, 0) = extra[static_cast<std::size_t>(b)];
+      }
+    }
+  }
+
+  /// Mean over the batch of the error after the last glimpse.
+  double final_error() const { return static_cast<double>(errors.back().mean()); }
+
+  /// The aggregated state h after glimpse t (0-based), (batch, hidden): the observer's when
+  /// there is one (transfer's model A), else the model's.
+  const Tensor& state(int t) const {
+    const auto k = static_cast<std::size_t>(t);
+    return observer ? observed.at(k).state.h : steps.at(k).state.h;
+  }
+};
+
+}  // namespace lookaround::rollout

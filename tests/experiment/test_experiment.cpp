@@ -1,0 +1,98 @@
+// The experiment type: its stage records round-trip and reject garbage, and a tiny run on a tiny
+// geometry writes its run folder and, resumed, loads every stage instead of training it and gives
+// the same table.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <lookaround/experiment/experiment.hpp>
+#include <sstream>
+
+using namespace lookaround;
+using XG = Geometry<2, 4, 8, 8, 1>;
+
+namespace {
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+DatasetSplit<XG> tiny_split(std::size_t n, std::uint64_t seed) {
+  DatasetSplit<XG> s{ViewgridBatch<XG, std::uint8_t>(n), {}};
+  Rng rng(seed);
+  for (std::size_t k = 0; k < n * XG::grid_size; ++k)
+    s.viewgrids.data()[k] = static_cast<std::uint8_t>(64 + uniform_int(rng, 128));
+  return s;
+}
+}  // namespace
+
+TEST_CASE("stage records round-trip exactly and reject garbage") {
+  const auto dir = std::filesystem::temp_directory_path() / "lookaround_stage_record";
+  std::filesystem::create_directories(dir);
+  experiment::StageRecord r;
+  r.seconds = 1.0 / 3.0;
+  r.curve = {12.345678901234567, 0.1};
+  r.checkpoint = "one_view_best.ckpt";
+  r.branch_epochs = 2;
+  experiment::write_stage_record(dir / "a.done", r);
+  const auto back = experiment::read_stage_record(dir / "a.done");
+  REQUIRE(back);
+  CHECK(back->seconds == r.seconds);
+  CHECK(back->curve == r.curve);
+  CHECK(back->checkpoint == r.checkpoint);
+  CHECK(back->branch_epochs == 2);
+  CHECK_FALSE(experiment::read_stage_record(dir / "missing.done"));
+  std::ofstream(dir / "bad.done") << "seconds 1\ncheckpoint ../../etc/passwd\ncurve 1\n";
+  CHECK_THROWS_WITH(experiment::read_stage_record(dir / "bad.done"),
+                    Catch::Contains("not a stage record"));
+  std::ofstream(dir / "bad2.done") << "seconds 1\ncheckpoint x.ckpt\ncurve 1 two\n";
+  CHECK_THROWS_WITH(experiment::read_stage_record(dir / "bad2.done"),
+                    Catch::Contains("not a stage record"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") {
+  const auto dir = std::filesystem::temp_directory_path() / "lookaround_tiny_experiment";
+  std::filesystem::remove_all(dir);
+  Dataset<XG> data;
+  data.train = tiny_split(8, 1);
+  data.val = tiny_split(4, 2);
+  const auto test = tiny_split(2, 3).viewgrids;
+  experiment::ExperimentSettings s;
+  s.name = "tiny";
+  s.out = dir;
+  s.train.batch_size = 4;
+  s.train.val_starts = 1;
+  s.train.progress = false;
+  s.one_view_epochs = 1;
+  s.rnd_epochs = 2;
+  s.lookaround_epochs = 2;
+  s.warmup_epochs = 1;
+  s.episode_pictures = 1;
+  s.transfer.run = false;
+  std::string first_json, first_curves;
+  std::map<std::string, double> first_seconds;
+  {
+    experiment::Experiment<XG> ex(s);
+    const auto r = ex.run(data, test);
+    CHECK(r.names().size() == 8);  // one-view, rnd-actions, three heuristics, three learned
+    first_json = slurp(dir / "results.json");
+    first_curves = slurp(dir / "convergence.csv");
+    first_seconds = ex.seconds();
+    for (const char* f :
+         {"one_view.done", "rnd_actions.done", "lookaround.done", "lookaround_spl_reward.done",
+          "lookaround_spl_demo.done", "branch.ckpt", "episode_0.png", "results.csv"})
+      CHECK(std::filesystem::exists(dir / f));
+    CHECK(ex.learned_epochs() == 2);
+  }
+  // Resumed: nothing trains again (the stages report the seconds they took the first time).
+  s.resume = true;
+  std::filesystem::remove(dir / "lookaround.csv");  // a trained stage would write it again
+  experiment::Experiment<XG> again(s);
+  again.run(data, test);
+  CHECK_FALSE(std::filesystem::exists(dir / "lookaround.csv"));
+  CHECK(slurp(dir / "results.json") == first_json);
+  CHECK(slurp(dir / "convergence.csv") == first_curves);
+  CHECK(again.seconds().at("lookaround") == first_seconds.at("lookaround"));
+  std::filesystem::remove_all(dir);
+}
