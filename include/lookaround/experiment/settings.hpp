@@ -51,6 +51,7 @@ struct ExperimentSettings {
   std::filesystem::path out = "runs/sun360";
   /// A stage whose outputs the run folder already holds (its `<label>.done` record and best
   /// checkpoint) is loaded instead of trained again; the evaluation and transfer always run.
+  /// The records do not hold the settings: resume with the ones the folder was made with.
   bool resume = false;
   /// A checkpoint (model/model_io.hpp) the one-view stage starts from instead of a random draw.
   fs::path init_from;
