@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <lookaround/nn/mse_loss.hpp>
 #include <lookaround/rollout/model_inputs.hpp>
 #include <lookaround/sidekicks/one_view_cache.hpp>
 
