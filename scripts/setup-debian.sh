@@ -6,6 +6,7 @@ packages=(
   cmake g++ make              # the toolchain
   libeigen3-dev               # the one dependency of the library
   catch2                      # tests
+  libcli11-dev                # the example programs' flags (header-only)
   libstb-dev                  # PNG/JPEG out (examples, data tools)
   libpng-dev libjpeg62-turbo-dev  # PNG/JPEG in: decoders maintained for hostile files
   clang libclang-rt-14-dev    # the clang build and the libFuzzer targets (fuzz/, scripts/fuzz.sh)
