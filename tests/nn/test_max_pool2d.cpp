@@ -103,3 +103,44 @@ TEST_CASE("MaxPool2d rejects bad shapes", "[nn][max_pool2d]") {
                     Catch::Contains("sense.pool1: output gradient is 1x7200, expected 2x7200"));
   CHECK_THROWS_AS(nn::MaxPool2d<float>(1, 5, 1, 3, 3), std::invalid_argument);
 }
+
+TEST_CASE("MaxPool2d's float kernels agree with the portable path", "[nn][max_pool2d]") {
+  // Float runs the AVX-512 kernels where the CPU has them (strides 1 and 2); double always runs
+  // the portable one. Small integers make ties common; NaN must win wherever it lies.
+  Rng rng(11);
+  struct Shape {
+    int kernel, stride, h, w;
+  };
+  for (const Shape s : {Shape{3, 2, 32, 32}, Shape{3, 2, 15, 15}, Shape{2, 2, 9, 40},
+                        Shape{3, 1, 7, 21}, Shape{2, 1, 5, 17}, Shape{3, 3, 10, 11}}) {
+    nn::MaxPool2d<float> fast(2, s.kernel, s.stride, s.h, s.w);
+    nn::MaxPool2d<double> portable(2, s.kernel, s.stride, s.h, s.w);
+    nn::Tensor<float> x(3, fast.in_features());
+    for (Eigen::Index k = 0; k < x.size(); ++k)
+      x.data()[k] = static_cast<float>(uniform_int(rng, 5)) - 2.0f;
+    x(1, 7) = std::numeric_limits<float>::quiet_NaN();
+    x(2, s.w + 3) = -std::numeric_limits<float>::infinity();
+    const nn::Tensor<double> xd = x.cast<double>();
+    nn::Tensor<float> y, dx;
+    nn::Tensor<double> yd, dxd;
+    nn::MaxPool2d<float>::Cache cache;
+    nn::MaxPool2d<double>::Cache cached;
+    fast.forward(x, y, cache);
+    portable.forward(xd, yd, cached);
+    INFO("kernel " << s.kernel << " stride " << s.stride << " " << s.h << "x" << s.w);
+    REQUIRE(cache.argmax == cached.argmax);
+    for (Eigen::Index k = 0; k < y.size(); ++k) {
+      if (std::isnan(yd.data()[k]))
+        CHECK(std::isnan(y.data()[k]));
+      else
+        CHECK(double(y.data()[k]) == yd.data()[k]);
+    }
+    nn::Tensor<float> inference;
+    fast.forward(x, inference);
+    CHECK(inference.cwiseEqual(y).count() + inference.array().isNaN().count() == y.size());
+    const nn::Tensor<float> dy = nn::Tensor<float>::Random(3, fast.out_features());
+    fast.backward(dy, &dx, cache);
+    portable.backward(dy.cast<double>(), &dxd, cached);
+    CHECK((dx.cast<double>() - dxd).cwiseAbs().maxCoeff() < 1e-6);
+  }
+}

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "lookaround/core/parallel.hpp"
-#include "lookaround/nn/im2col.hpp"
+#include "lookaround/nn/kernels/pool_shape.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -23,18 +23,16 @@ class AvgPool2d {
   AvgPool2d() = default;
   AvgPool2d(int channels, int kernel, int stride, int in_height, int in_width,
             const std::string& name = "avg_pool")
-      : name_(name),
-        channels_(positive(channels, name)),
+      : shape_(channels, kernel, stride, in_height, in_width, name),
+        channels_(shape_.channels),
         kernel_(kernel),
         stride_(stride),
         in_h_(in_height),
         in_w_(in_width),
-        out_h_(conv_output_size(in_height, kernel, stride, 0, name)),
-        out_w_(conv_output_size(in_width, kernel, stride, 0, name)) {
-    const Eigen::Index in_area = Eigen::Index{in_h_} * in_w_,
-                       out_area = Eigen::Index{out_h_} * out_w_;
-    if (in_area * out_area <= max_window_matrix) {
-      windows_.setZero(in_area, out_area);
+        out_h_(shape_.out_h),
+        out_w_(shape_.out_w) {
+    if (in_area() * out_area() <= max_window_matrix) {
+      windows_.setZero(in_area(), out_area());
       for (int oy = 0; oy < out_h_; ++oy)
         for (int ox = 0; ox < out_w_; ++ox)
           for (int i = oy * stride_; i < oy * stride_ + kernel_; ++i)
@@ -45,15 +43,11 @@ class AvgPool2d {
 
   int out_height() const { return out_h_; }
   int out_width() const { return out_w_; }
-  Eigen::Index in_features() const { return Eigen::Index{channels_} * in_h_ * in_w_; }
-  Eigen::Index out_features() const { return Eigen::Index{channels_} * out_h_ * out_w_; }
+  Eigen::Index in_features() const { return shape_.in_features(); }
+  Eigen::Index out_features() const { return shape_.out_features(); }
 
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
-    if (x.cols() != in_features())
-      throw std::invalid_argument(name_ + ": input has " + std::to_string(x.cols()) +
-                                  " features, expected " + std::to_string(in_features()) + " (" +
-                                  std::to_string(channels_) + "x" + std::to_string(in_h_) + "x" +
-                                  std::to_string(in_w_) + ")");
+    shape_.check_input(x.cols());
     y.resize(x.rows(), out_features());
     const S divisor = S(kernel_ * kernel_);  // PyTorch divides, so do we
     if (windows_.size() > 0) {
@@ -82,11 +76,7 @@ class AvgPool2d {
   }
   /// Spreads each output gradient evenly over its window.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) const {
-    if (dy.rows() != cache.batch || dy.cols() != out_features())
-      throw std::invalid_argument(name_ + ": output gradient is " + std::to_string(dy.rows()) +
-                                  "x" + std::to_string(dy.cols()) + ", expected " +
-                                  std::to_string(cache.batch) + "x" +
-                                  std::to_string(out_features()));
+    shape_.check_grad(dy.rows(), dy.cols(), cache.batch);
     if (!dx) return;
     const S divisor = S(kernel_ * kernel_);  // PyTorch divides, so do we
     if (windows_.size() > 0) {
@@ -113,13 +103,8 @@ class AvgPool2d {
   ParameterList<S> parameters() { return {}; }
 
  private:
-  static int positive(int channels, const std::string& name) {
-    if (channels < 1) throw std::invalid_argument(name + ": channel count must be positive");
-    return channels;
-  }
-
-  Eigen::Index in_area() const { return Eigen::Index{in_h_} * in_w_; }
-  Eigen::Index out_area() const { return Eigen::Index{out_h_} * out_w_; }
+  Eigen::Index in_area() const { return shape_.in_area(); }
+  Eigen::Index out_area() const { return shape_.out_area(); }
   /// to (planes x to_cols) = from (planes x from_cols) * windows_ (transposed when `back`)
   /// / divisor, over row blocks of planes in parallel when the work is worth a second thread.
   void planes_times(const S* from, Eigen::Index from_cols, S* to, Eigen::Index to_cols,
@@ -145,7 +130,8 @@ class AvgPool2d {
   // below parallel_work run on one thread, where waking the second costs more than it saves.
   static constexpr Eigen::Index max_window_matrix = 16384, parallel_work = 1 << 18;
 
-  std::string name_;
+  kernels::PoolShape shape_;
+  // Copies of shape_'s fields for the window loops.
   int channels_ = 0, kernel_ = 1, stride_ = 1, in_h_ = 0, in_w_ = 0, out_h_ = 0, out_w_ = 0;
   Tensor<S> windows_;  // in_area x out_area, 1 where an input lies in an output's window
 };

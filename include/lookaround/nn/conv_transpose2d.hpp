@@ -5,9 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "lookaround/core/parallel.hpp"
-#include "lookaround/nn/im2col.hpp"
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/kernels/lowered_conv.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -30,7 +29,8 @@ class ConvTranspose2d {
                             in_height, in_width, name)),
         in_channels_(in_channels),
         weight_(name + ".weight", in_channels, geom_.rows()),
-        bias_(name + ".bias", 1, out_channels) {}
+        bias_(name + ".bias", 1, out_channels),
+        lowered_(geom_, in_channels) {}
 
   int in_channels() const { return in_channels_; }
   int out_channels() const { return geom_.channels; }
@@ -51,33 +51,8 @@ class ConvTranspose2d {
   /// Inference.
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
     check(x);
-    const Eigen::Index batch = x.rows(), kc = geom_.rows(), n_pix = geom_.cols();
-    const Eigen::Index ci = in_channels_, in_stride = in_features(), out_stride = out_features();
-    y.resize(batch, out_stride);
-    const int group = detail::group_size(kc, n_pix);
-    const S* xd = x.data();
-    S* yd = y.data();
-    parallel_for(0, batch, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
-      const Eigen::Map<const Tensor<S>> w(weight_.value.data(), ci, kc);
-      for (std::ptrdiff_t b0 = lo; b0 < hi; b0 += group) {
-        const int n = static_cast<int>(std::min<std::ptrdiff_t>(group, hi - b0));
-        const Eigen::Index ld = n * n_pix;
-        const S* g = xd + b0 * in_stride;
-        if (n > 1) {
-          S* tmp = detail::scratch<S>(1, ci * ld);
-          detail::gather(g, in_stride, n, ci, n_pix, tmp);
-          g = tmp;
-        }
-        S* col = detail::scratch<S>(0, kc * ld);
-        detail::RowMap<S>(col, kc, ld, Eigen::OuterStride<>(ld)).noalias() =
-            w.transpose() * detail::ConstRowMap<S>(g, ci, ld, Eigen::OuterStride<>(ld));
-        for (int j = 0; j < n; ++j) {
-          S* out = yd + (b0 + j) * out_stride;
-          fill_bias(out);
-          col2im(col + j * n_pix, ld, geom_, out);
-        }
-      }
-    });
+    y.resize(x.rows(), out_features());
+    lowered_.grid_side(x.data(), x.rows(), weight_.value.data(), bias_.value.data(), y.data());
   }
   /// Training: as above, keeping what backward needs.
   void forward(const Tensor<S>& x, Tensor<S>& y, Cache& cache) const {
@@ -85,61 +60,23 @@ class ConvTranspose2d {
     cache.x = x;
   }
 
-  /// Accumulates dL/dW, dL/db (unless frozen) and writes dL/dx when dx is not null.
+  /// Accumulates dL/dW, dL/db (unless frozen) and writes dL/dx when dx is not null. The input
+  /// gradient is the convolution of dy, sharing dy's columns with the weight gradient.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
-    const Eigen::Index batch = cache.x.rows(), kc = geom_.rows(), n_pix = geom_.cols();
-    const Eigen::Index ci = in_channels_, in_stride = in_features(), out_stride = out_features();
-    if (dy.rows() != batch || dy.cols() != out_stride)
+    const Eigen::Index batch = cache.x.rows();
+    if (dy.rows() != batch || dy.cols() != out_features())
       throw std::invalid_argument(weight_.name + ": output gradient is " +
                                   std::to_string(dy.rows()) + "x" + std::to_string(dy.cols()) +
                                   ", expected " + std::to_string(batch) + "x" +
-                                  std::to_string(out_stride));
-    const bool need_w = !weight_.frozen, need_b = !bias_.frozen;
-    if (dx) dx->resize(batch, in_stride);
-    S* dxd = dx ? dx->data() : nullptr;
-    const int parts = thread_count();
-    const Eigen::Index np = weight_.size() + bias_.size();
-    S* partials = detail::zeroed_partials<S>(parts, np);
-    const int group = detail::group_size(kc, n_pix);
-    const Eigen::Index area = Eigen::Index{geom_.height} * geom_.width;
-    parallel_for(0, batch, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int k) {
-      const Eigen::Map<const Tensor<S>> w(weight_.value.data(), ci, kc);
-      Eigen::Map<Tensor<S>> dw(partials + k * np, ci, kc);
-      S* db = partials + k * np + weight_.size();
-      for (std::ptrdiff_t b0 = lo; b0 < hi; b0 += group) {
-        const int n = static_cast<int>(std::min<std::ptrdiff_t>(group, hi - b0));
-        const Eigen::Index ld = n * n_pix;
-        if (need_b)
-          detail::channel_sums(dy.data() + b0 * out_stride, out_stride, n, geom_.channels, area,
-                               db);
-        if (!need_w && !dxd) continue;
-        S* col = detail::scratch<S>(0, kc * ld);
-        for (int j = 0; j < n; ++j)
-          im2col(dy.data() + (b0 + j) * out_stride, geom_, col + j * n_pix, ld);
-        const detail::ConstRowMap<S> cols(col, kc, ld, Eigen::OuterStride<>(ld));
-        if (need_w) {
-          const S* g = cache.x.data() + b0 * in_stride;
-          if (n > 1) {
-            S* tmp = detail::scratch<S>(1, ci * ld);
-            detail::gather(g, in_stride, n, ci, n_pix, tmp);
-            g = tmp;
-          }
-          dw.noalias() +=
-              detail::ConstRowMap<S>(g, ci, ld, Eigen::OuterStride<>(ld)) * cols.transpose();
-        }
-        if (dxd) {
-          if (n == 1) {
-            detail::RowMap<S>(dxd + b0 * in_stride, ci, n_pix, Eigen::OuterStride<>(n_pix))
-                .noalias() = w * cols;
-          } else {
-            S* tmp = detail::scratch<S>(2, ci * ld);
-            detail::RowMap<S>(tmp, ci, ld, Eigen::OuterStride<>(ld)).noalias() = w * cols;
-            detail::scatter(tmp, n, ci, n_pix, dxd + b0 * in_stride, in_stride);
-          }
-        }
-      }
-    });
-    detail::reduce_partials(partials, parts, weight_, bias_);
+                                  std::to_string(out_features()));
+    S* dw = weight_.frozen ? nullptr : weight_.grad.data();
+    if (dx) dx->resize(batch, in_features());
+    if (dw || dx)
+      lowered_.image_side(dy.data(), batch, weight_.value.data(), dx ? dx->data() : nullptr,
+                          nullptr, cache.x.data(), dw);
+    if (!bias_.frozen)
+      kernels::add_channel_sums(dy.data(), out_features(), batch, geom_.channels,
+                                Eigen::Index{geom_.height} * geom_.width, bias_.grad.data());
   }
 
   ParameterList<S> parameters() { return {&weight_, &bias_}; }
@@ -172,15 +109,10 @@ class ConvTranspose2d {
           std::to_string(in_features()) + " (" + std::to_string(in_channels_) + "x" +
           std::to_string(geom_.grid_h) + "x" + std::to_string(geom_.grid_w) + ")");
   }
-  void fill_bias(S* y) const {
-    const Eigen::Index area = Eigen::Index{geom_.height} * geom_.width;
-    for (int c = 0; c < geom_.channels; ++c)
-      std::fill(y + c * area, y + (c + 1) * area, bias_.value(0, c));
-  }
-
   ConvGeometry geom_;
   int in_channels_ = 0;
   Parameter<S> weight_, bias_;
+  kernels::LoweredConv<S> lowered_;  // the convolution this layer is the adjoint of
 };
 
 }  // namespace lookaround::nn

@@ -6,20 +6,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
-#include <vector>
 
 #include "lookaround/core/parallel.hpp"
+#include "lookaround/nn/kernels/scratch.hpp"
+#include "lookaround/nn/kernels/simd.hpp"
 
-namespace lookaround::nn::detail {
-
-/// Grow-only per-thread scratch of the direct kernels (separate from im2col's slots).
-template <class S>
-S* direct_scratch(int slot, Eigen::Index n) {
-  thread_local std::vector<S> buffers[6];
-  auto& b = buffers[slot];
-  if (b.size() < static_cast<std::size_t>(n)) b.resize(static_cast<std::size_t>(n));
-  return b.data();
-}
+namespace lookaround::nn::kernels {
 
 /// Runs body(item) for item = 0 .. items-1 on the worker threads, each taking the next item
 /// when it is free: on a shared machine one descheduled thread then delays the pass by one item,
@@ -41,8 +33,9 @@ void for_each_item(int items, Body&& body) {
 /// image, the GEMMs are thin, and copying plus packing cost as much as the multiply-adds.
 template <class S>
 struct DirectConv {
-  using Packet = typename Eigen::internal::packet_traits<S>::type;
-  static constexpr int lanes = Eigen::internal::unpacket_traits<Packet>::size;
+  using V = Simd<S>;
+  using Packet = typename V::Reg;
+  static constexpr int lanes = V::lanes;
   static constexpr int vectors = 2;  // output-channel packets per register block
   static constexpr int block = lanes * vectors;
   static constexpr int max_seg = 8;  // outputs of a row per register block
@@ -158,8 +151,6 @@ struct DirectConv {
  private:
   template <int R>
   void run_segments(const S* xp, const S* packed, const S* bias, S* out) const {
-    using Eigen::internal::pmadd;
-    using Eigen::internal::pset1;
     const Eigen::Index area = Eigen::Index{out_h} * out_w;
     alignas(64) S tile[R * block];
     for (int cb = 0; cb < out_c_pad; cb += block)
@@ -167,8 +158,7 @@ struct DirectConv {
         for (int x0 = 0; x0 < wide_w; x0 += R) {
           Packet acc[R][vectors];
           for (int v = 0; v < vectors; ++v) {
-            const Packet b =
-                bias ? Eigen::internal::ploadu<Packet>(bias + cb + v * lanes) : pset1<Packet>(S(0));
+            const Packet b = bias ? V::load(bias + cb + v * lanes) : V::zero();
             for (int r = 0; r < R; ++r) acc[r][v] = b;
           }
           const S* wr = packed + cb;
@@ -177,17 +167,15 @@ struct DirectConv {
             for (int ki = 0; ki < k; ++ki, xr += wp)
               for (int kj = 0; kj < k; ++kj, wr += out_c_pad) {
                 Packet wv[vectors];
-                for (int v = 0; v < vectors; ++v)
-                  wv[v] = Eigen::internal::ploadu<Packet>(wr + v * lanes);
+                for (int v = 0; v < vectors; ++v) wv[v] = V::load(wr + v * lanes);
                 for (int r = 0; r < R; ++r) {
-                  const Packet xb = pset1<Packet>(xr[kj + r]);
-                  for (int v = 0; v < vectors; ++v) acc[r][v] = pmadd(wv[v], xb, acc[r][v]);
+                  const Packet xb = V::broadcast(xr[kj + r]);
+                  for (int v = 0; v < vectors; ++v) acc[r][v] = V::fmadd(wv[v], xb, acc[r][v]);
                 }
               }
           }
           for (int r = 0; r < R; ++r)
-            for (int v = 0; v < vectors; ++v)
-              Eigen::internal::pstore(tile + r * block + v * lanes, acc[r][v]);
+            for (int v = 0; v < vectors; ++v) V::store(tile + r * block + v * lanes, acc[r][v]);
           const int valid = std::min(R, out_w - x0);
           const int channels = std::min(block, out_c - cb);
           for (int o = 0; o < channels; ++o) {
@@ -211,22 +199,20 @@ struct DirectConv {
 
   template <int K, int G>
   void weight_grad_rows(const S* xp, const S* dyt, S* dwt, int cb, int c, int ki0) const {
-    using Eigen::internal::pmadd;
-    using Eigen::internal::pset1;
     Packet acc[G][K][vectors];
     for (int g = 0; g < G; ++g)
       for (int j = 0; j < K; ++j)
-        for (int v = 0; v < vectors; ++v) acc[g][j][v] = pset1<Packet>(S(0));
+        for (int v = 0; v < vectors; ++v) acc[g][j][v] = V::zero();
     for (int y = 0; y < out_h; ++y) {
       const S* xr = xp + c * plane() + Eigen::Index{y + ki0} * wp;
       const S* d = dyt + Eigen::Index{y} * out_w * out_c_pad + cb;
       for (int x = 0; x < out_w; ++x, d += out_c_pad) {
         Packet dv[vectors];
-        for (int v = 0; v < vectors; ++v) dv[v] = Eigen::internal::ploadu<Packet>(d + v * lanes);
+        for (int v = 0; v < vectors; ++v) dv[v] = V::load(d + v * lanes);
         for (int g = 0; g < G; ++g)
           for (int j = 0; j < K; ++j) {
-            const Packet xb = pset1<Packet>(xr[g * wp + x + j]);
-            for (int v = 0; v < vectors; ++v) acc[g][j][v] = pmadd(dv[v], xb, acc[g][j][v]);
+            const Packet xb = V::broadcast(xr[g * wp + x + j]);
+            for (int v = 0; v < vectors; ++v) acc[g][j][v] = V::fmadd(dv[v], xb, acc[g][j][v]);
           }
       }
     }
@@ -235,11 +221,98 @@ struct DirectConv {
         S* dst = dwt + ((Eigen::Index{c} * K + ki0 + g) * K + j) * out_c_pad + cb;
         for (int v = 0; v < vectors; ++v) {
           S* p = dst + v * lanes;
-          Eigen::internal::pstoreu(
-              p, Eigen::internal::padd(Eigen::internal::ploadu<Packet>(p), acc[g][j][v]));
+          V::store(p, V::add(V::load(p), acc[g][j][v]));
         }
       }
   }
 };
 
-}  // namespace lookaround::nn::detail
+/// Conv2d on the direct kernels: `forward` the layer's convolution, `backward` its input
+/// gradient (the output gradient convolved with the flipped, transposed weights at padding
+/// kernel - 1 - padding). Weights as Conv2d stores them, (out_c, in_c*k*k) row-major.
+template <class S>
+struct DirectConvLayer {
+  DirectConv<S> forward, backward;
+
+  DirectConvLayer() = default;
+  DirectConvLayer(int in_c, int out_c, int k, int pad, int h, int w)
+      : forward(in_c, out_c, k, pad, h, w),
+        backward(out_c, in_c, k, k - 1 - pad, forward.out_h, forward.out_w) {}
+
+  /// WRITES y_b = weight * x_b + bias for each of `batch` samples.
+  void run_forward(const S* weight, const S* bias, const S* x, Eigen::Index batch, S* y) const {
+    const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
+    const Eigen::Index out_stride = Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
+    // Packed once on the calling thread, read by every worker.
+    S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
+    forward.pack_weights(weight, packed);
+    S* padded_bias = scratch<buffer::PaddedBias, S>(forward.out_c_pad);
+    std::fill(padded_bias, padded_bias + forward.out_c_pad, S(0));
+    std::copy(bias, bias + forward.out_c, padded_bias);
+    for_each_item(static_cast<int>(batch), [&](int b) {
+      S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
+      forward.pad_image(x + b * in_stride, xp);
+      forward.run(xp, packed, padded_bias, y + b * out_stride);
+    });
+  }
+
+  /// From the output gradient dy of `batch` samples and their inputs x: ACCUMULATES the weight
+  /// and bias gradients into dw and db and WRITES the input gradient dx, each skipped when null.
+  /// Gradients are summed per item of consecutive samples, whichever thread runs it, and the
+  /// items added in order: results do not depend on the thread count at all.
+  void run_backward(const S* weight, const S* x, const S* dy, Eigen::Index batch, S* dw, S* db,
+                    S* dx) const {
+    const Eigen::Index n_pix = Eigen::Index{forward.out_h} * forward.out_w;
+    const Eigen::Index taps = forward.taps(), co = forward.out_c, pad_c = forward.out_c_pad;
+    const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
+    const Eigen::Index out_stride = co * n_pix, packed = forward.packed_size();
+    using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+    S* flipped = nullptr;
+    if (dx) {
+      flipped = scratch<buffer::PackedWeights, S>(backward.packed_size());
+      backward.pack_flipped(weight, flipped);
+    }
+    const int items = static_cast<int>(std::min<Eigen::Index>(batch, max_items));
+    S* dwt = dw ? scratch<buffer::WeightGradPartials, S>(items * packed) : nullptr;
+    S* dbt = db ? scratch<buffer::BiasGradPartials, S>(items * co) : nullptr;
+    if (dwt) std::fill(dwt, dwt + items * packed, S(0));
+    if (dbt) std::fill(dbt, dbt + items * co, S(0));
+    for_each_item(items, [&](int item) {
+      const Eigen::Index lo = batch * item / items, hi = batch * (item + 1) / items;
+      for (Eigen::Index b = lo; b < hi; ++b) {
+        const S* g = dy + b * out_stride;
+        if (dwt) {
+          S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
+          S* dyt = scratch<buffer::ChannelsLastGradient, S>(n_pix * pad_c);
+          forward.pad_image(x + b * in_stride, xp);
+          forward.to_channels_last(g, dyt);
+          forward.accumulate_weight_grad(xp, dyt, dwt + item * packed);
+        }
+        if (dx) {
+          S* gp = scratch<buffer::PaddedGradient, S>(backward.padded_size());
+          backward.pad_image(g, gp);
+          backward.run(gp, flipped, nullptr, dx + b * in_stride);
+        }
+        if (dbt)
+          for (Eigen::Index o = 0; o < co; ++o)
+            dbt[item * co + o] += Eigen::Map<const Vec>(g + o * n_pix, n_pix).sum();
+      }
+    });
+    for (int item = 1; item < items; ++item) {
+      if (dwt) Eigen::Map<Vec>(dwt, packed) += Eigen::Map<const Vec>(dwt + item * packed, packed);
+      if (dbt) Eigen::Map<Vec>(dbt, co) += Eigen::Map<const Vec>(dbt + item * co, co);
+    }
+    if (dwt)
+      for (Eigen::Index o = 0; o < co; ++o)
+        for (Eigen::Index t = 0; t < taps; ++t) dw[o * taps + t] += dwt[t * pad_c + o];
+    if (dbt)
+      for (Eigen::Index o = 0; o < co; ++o) db[o] += dbt[o];
+  }
+
+ private:
+  // Items of the backward pass: enough for one stalled thread to cost little, few enough that
+  // their partial gradients stay cache-sized.
+  static constexpr Eigen::Index max_items = 8;
+};
+
+}  // namespace lookaround::nn::kernels

@@ -1,0 +1,37 @@
+// Named scratch memory of the kernels: grow-only per-thread buffers, one per (tag, scalar), so
+// that steady-state passes allocate nothing and no two uses share a buffer by accident.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <vector>
+
+namespace lookaround::nn::kernels {
+
+/// The calling thread's buffer named by Tag, holding at least n values afterwards (contents
+/// unspecified). A buffer stays valid until the next call with the same tag on the same
+/// thread, so a kernel gives each value it keeps alive at once its own tag.
+template <class Tag, class S>
+S* scratch(Eigen::Index n) {
+  thread_local std::vector<S> buffer;
+  if (buffer.size() < static_cast<std::size_t>(n)) buffer.resize(static_cast<std::size_t>(n));
+  return buffer.data();
+}
+
+/// The tags: what each buffer holds.
+namespace buffer {
+struct Columns {};               ///< a column matrix (im2col of a group of samples)
+struct GroupedGrid {};           ///< grid-side blocks of a group of samples, side by side
+struct GroupedProduct {};        ///< a GEMM's product before it is scattered to samples
+struct GradientPartials {};      ///< per-chunk partial parameter gradients
+struct PackedWeights {};         ///< weights packed in register blocks (shared by the workers)
+struct PaddedBias {};            ///< a bias padded to whole register blocks
+struct PaddedImage {};           ///< an image copied into a zero border
+struct PaddedGradient {};        ///< an output gradient copied into a zero border
+struct ChannelsLastGradient {};  ///< an output gradient transposed to channels-last
+struct WeightGradPartials {};    ///< per-item partial weight gradients of the direct kernels
+struct BiasGradPartials {};      ///< per-item partial bias gradients of the direct kernels
+struct PoolPhases {};            ///< a plane's columns split by phase (column mod stride)
+}  // namespace buffer
+
+}  // namespace lookaround::nn::kernels
