@@ -35,6 +35,42 @@ DEFAULT_LAYER_BINARY = ROOT / "build" / "benchmarks" / "layers" / "bench_layers"
 BATCH = 32
 
 
+# --- which BLAS PyTorch runs with --------------------------------------------------------------
+
+def torch_blas_report():
+    """Lines saying what BLAS PyTorch was built against and which BLAS library this process
+    actually loaded (Debian's python3-torch calls libblas.so.3, whichever the alternatives
+    system points at: OpenBLAS from libopenblas0-pthread, or the slow reference BLAS)."""
+    lines = []
+    import re
+    config = torch.__config__.show()
+    keys = ("BLAS_INFO", "LAPACK_INFO", "USE_MKLDNN", "USE_OPENMP")
+    found = ["%s=%s" % (k, m.group(1)) for k in keys
+             for m in [re.search(k + r"=([^,\s]+)", config)] if m]
+    found.append("mkldnn available=%s" % torch.backends.mkldnn.is_available())
+    lines.append("  build: " + ", ".join(found))
+    parallel = [l.strip() for l in torch.__config__.parallel_info().splitlines()
+                if l.strip().startswith(("ATen", "at::get_num_threads", "OpenMP", "Intra-op",
+                                         "MKL", "std::thread"))]
+    lines += ["  parallel: " + l for l in parallel]
+    a = torch.randn(64, 64)
+    (a @ a).sum().item()  # makes sure the BLAS is loaded and used
+    loaded = set()
+    with open("/proc/self/maps") as maps:
+        for entry in maps:
+            path = entry.split()[-1] if "/" in entry else ""
+            name = path.rsplit("/", 1)[-1]
+            if any(k in name for k in ("blas", "mkl", "lapack", "blis")):
+                loaded.add(path)
+    for path in sorted(loaded):
+        resolved = str(pathlib.Path(path).resolve())
+        lines.append("  loaded: " + path + ("" if resolved == path else " -> " + resolved))
+    if not any("openblas" in p or "mkl" in p or "blis" in p for p in loaded):
+        lines.append("  WARNING: no optimised BLAS loaded (the reference BLAS is ~10x slower); "
+                     "install libopenblas0-pthread (scripts/setup-benchmarks.sh)")
+    return lines
+
+
 # --- timing helpers ---------------------------------------------------------------------------
 
 def torch_median_seconds(step, threads, min_run_seconds=0.2, runs=5):
@@ -200,6 +236,8 @@ def main(argv):
     unknown = [c for c in args.comparisons if c not in COMPARISONS]
     if unknown:
         parser.error("unknown comparisons: %s" % ", ".join(unknown))
+    print("PyTorch %s BLAS:" % torch.__version__)
+    print("\n".join(torch_blas_report()), flush=True)
     for name in args.comparisons or list(COMPARISONS):
         COMPARISONS[name](args)
 

@@ -2,14 +2,19 @@
 // FUSE frozen) and one act-only glimpse (batch 1, no DECODE). Prints
 //   train_step_seconds <median>
 //   act_step_ms <median>
-// plus the iteration's approximate GFLOP/s and the process's peak memory.
+// plus the iteration's approximate GFLOP/s, the FP32 peak an FMA loop reaches on the same
+// threads in the same process (measured, not quoted from a data sheet) and the share of it the
+// iteration reaches, and the process's peak memory.
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstddef>
 #include <lookaround/agent/agent.hpp>
+#include <lookaround/core/parallel.hpp>
+#include <lookaround/nn/kernels/simd.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +43,34 @@ Macs forward_macs() {
       256.0 * 1024 + 64.0 * 256 * 25 * 4 * 4 + 256.0 * 128 * 25 * 8 * 8 + 128.0 * 96 * 25 * 16 * 16;
   m.rest = lstm + heads + decode;
   return m;
+}
+
+// FP32 multiply-add peak of the worker threads, GFLOP/s: independent FMA chains in registers
+// (enough to cover the FMA latency of two units), on every thread at once. The best of a few
+// runs, since a shared machine only ever slows it down.
+double measured_fp32_peak_gflops() {
+  using V = nn::kernels::Simd<float>;
+  constexpr int chains = 16;
+  constexpr long iterations = 4'000'000;
+  std::vector<float> sink(static_cast<std::size_t>(thread_count()) * V::lanes);
+  double best = 0;
+  for (int run = 0; run < 5; ++run) {
+    const auto t0 = Clock::now();
+    parallel_for(0, thread_count(), [&](std::ptrdiff_t, std::ptrdiff_t, int k) {
+      typename V::Reg acc[chains];
+      for (int c = 0; c < chains; ++c) acc[c] = V::broadcast(1.0f + 1e-3f * static_cast<float>(c));
+      const auto a = V::broadcast(0.9999999f), b = V::broadcast(1e-7f);
+      for (long i = 0; i < iterations; ++i)
+        for (int c = 0; c < chains; ++c) acc[c] = V::fmadd(acc[c], a, b);
+      for (int c = 1; c < chains; ++c) acc[0] = V::add(acc[0], acc[c]);
+      V::store(sink.data() + static_cast<std::size_t>(k) * V::lanes, acc[0]);
+    });
+    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    best = std::max(best, 2.0 * chains * V::lanes * iterations * thread_count() / seconds * 1e-9);
+  }
+  volatile float keep = sink[0];
+  (void)keep;
+  return best;
 }
 }  // namespace
 
@@ -97,7 +130,10 @@ int main(int argc, char** argv) {
   getrusage(RUSAGE_SELF, &ru);
   std::printf("train_step_seconds %.4f\n", step);
   std::printf("act_step_ms %.4f\n", median(act_ms));
+  const double peak = measured_fp32_peak_gflops();
   std::printf("train_step_gflops %.1f\n", flops / step * 1e-9);
+  std::printf("fp32_peak_gflops %.1f\n", peak);
+  std::printf("share_of_peak %.3f\n", flops / step * 1e-9 / peak);
   std::printf("peak_memory_mib %.0f\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
   std::printf("threads %d\n", thread_count());
   return 0;
