@@ -4,6 +4,7 @@
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 #include <catch2/catch.hpp>
+#include <lookaround/core/random.hpp>
 #include <lookaround/nn/avg_pool2d.hpp>
 #include <support/fixture.hpp>
 #include <support/gradcheck.hpp>
@@ -82,4 +83,42 @@ TEST_CASE("AvgPool2d rejects bad shapes", "[nn][avg_pool2d]") {
                     Catch::Contains("sense.pool2: input has 7 features, expected 7200"));
   CHECK_THROWS_AS(nn::AvgPool2d<float>(0, 3, 2, 15, 15), std::invalid_argument);
   CHECK_THROWS_AS(nn::AvgPool2d<float>(1, 3, 0, 15, 15), std::invalid_argument);
+}
+
+TEST_CASE("AvgPool2d on large planes (separable sums) matches the window loops",
+          "[nn][avg_pool2d]") {
+  // Planes too large for the window matrix take the separable path; check it against the
+  // definition, forward and backward, at strides below, at and above the kernel.
+  Rng rng(5);
+  struct Shape {
+    int kernel, stride, h, w;
+  };
+  for (const Shape s : {Shape{3, 2, 40, 33}, Shape{4, 3, 37, 50}, Shape{2, 2, 64, 64}}) {
+    nn::AvgPool2d<double> pool(2, s.kernel, s.stride, s.h, s.w);
+    const int oh = pool.out_height(), ow = pool.out_width();
+    nn::Tensor<double> x(2, pool.in_features()), dy(2, pool.out_features());
+    for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = normal01(rng);
+    for (Eigen::Index k = 0; k < dy.size(); ++k) dy.data()[k] = normal01(rng);
+    nn::Tensor<double> y, dx;
+    nn::AvgPool2d<double>::Cache cache;
+    pool.forward(x, y, cache);
+    pool.backward(dy, &dx, cache);
+    nn::Tensor<double> y_ref = nn::Tensor<double>::Zero(2, pool.out_features());
+    nn::Tensor<double> dx_ref = nn::Tensor<double>::Zero(2, pool.in_features());
+    const double n = double(s.kernel) * s.kernel;
+    for (int plane = 0; plane < 4; ++plane)
+      for (int oy = 0; oy < oh; ++oy)
+        for (int ox = 0; ox < ow; ++ox) {
+          const Eigen::Index o = Eigen::Index{plane} * oh * ow + oy * ow + ox;
+          for (int i = oy * s.stride; i < oy * s.stride + s.kernel; ++i)
+            for (int j = ox * s.stride; j < ox * s.stride + s.kernel; ++j) {
+              const Eigen::Index at = Eigen::Index{plane} * s.h * s.w + i * s.w + j;
+              y_ref.data()[o] += x.data()[at] / n;
+              dx_ref.data()[at] += dy.data()[o] / n;
+            }
+        }
+    INFO("kernel " << s.kernel << " stride " << s.stride << " " << s.h << "x" << s.w);
+    CHECK((y - y_ref).cwiseAbs().maxCoeff() < 1e-12);
+    CHECK((dx - dx_ref).cwiseAbs().maxCoeff() < 1e-12);
+  }
 }

@@ -32,6 +32,7 @@ struct ChannelsLastGradient {};  ///< an output gradient transposed to channels-
 struct WeightGradPartials {};    ///< per-item partial weight gradients of the direct kernels
 struct BiasGradPartials {};      ///< per-item partial bias gradients of the direct kernels
 struct PoolPhases {};            ///< a plane's columns split by phase (column mod stride)
+struct PoolRow {};               ///< one row of window sums or spread gradients
 }  // namespace buffer
 
 }  // namespace lookaround::nn::kernels
