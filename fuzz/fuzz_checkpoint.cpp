@@ -3,7 +3,7 @@
 // parameters (a whole model's checkpoint is megabytes: too big to mutate usefully), and the
 // model's own parameters are tried too, so that a mismatch is refused with a message.
 #include <lookaround/model/look_around_model.hpp>
-#include <lookaround/training/checkpoint.hpp>
+#include <lookaround/model/checkpoint.hpp>
 #include <lookaround/training/model_state.hpp>
 
 #include "fuzz_seeds.hpp"

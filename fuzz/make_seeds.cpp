@@ -5,7 +5,7 @@
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/io/png.hpp>
 #include <lookaround/optim/adam.hpp>
-#include <lookaround/training/checkpoint.hpp>
+#include <lookaround/model/checkpoint.hpp>
 #include <lookaround/training/model_state.hpp>
 
 #include <iostream>
