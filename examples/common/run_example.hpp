@@ -9,6 +9,9 @@
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/experiment/experiment.hpp>
+#ifdef LOOKAROUND_HAVE_SAFETENSORS
+#include <lookaround/adapters/model_weights.hpp>
+#endif
 #ifdef LOOKAROUND_HAVE_HDF5
 #include <lookaround/adapters/hdf5.hpp>
 #endif
@@ -87,7 +90,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   opt("data", "", "dataset file (.lkd native, .h5 HDF5) instead of procedural data");
   sw("quick", "a small run of a few minutes (what CI's smoke test runs)");
   sw("resume", "load every stage the run folder already finished instead of training it");
-  opt("init-from", "", "checkpoint the one-view model starts from instead of a random draw");
+  opt("init-from", "",
+      "checkpoint or safetensors file the one-view model starts from instead of a random draw");
   opt("seed", "1", "random seed of data, initialisation and training");
   opt("train", "", "training viewgrids (procedural data)" + both(full.train, quick.train));
   opt("test", "", "test viewgrids" + both(full.test, quick.test));
@@ -224,6 +228,20 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
                  data.test_description.c_str(), data_seconds);
 
     experiment::Experiment<G> ex(s);
+#ifdef LOOKAROUND_HAVE_SAFETENSORS
+    // --init-from also takes a safetensors file (e.g. one converted from the published code).
+    if (!s.init_from.empty())
+      ex.initialize_with([path = s.init_from](auto& m) {
+        const auto w = adapters::load_model_weights(m, path);
+        std::fprintf(stderr, "--init-from: %s (%s)\n", path.string().c_str(), w.format.c_str());
+        for (const auto& note : w.notes) std::fprintf(stderr, "--init-from: %s\n", note.c_str());
+      });
+#else
+    if (s.init_from.extension() == ".safetensors")
+      throw std::runtime_error("--init-from " + s.init_from.string() +
+                               ": safetensors files need a build with nlohmann-json3-dev "
+                               "(LOOKAROUND_WITH_SAFETENSORS)");
+#endif
     std::function<Dataset<G>()> transfer_data;
     if (data.transfer) transfer_data = [&] { return data.transfer(on["quick"]); };
     ex.run(data.train, data.test, transfer_data);

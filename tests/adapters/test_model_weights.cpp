@@ -1,10 +1,12 @@
 // Weights through files: a PyTorch network with the published module structure (saved as
 // safetensors by tools/) imported here reproduces PyTorch's outputs on a recorded episode, its
 // variants are recognised and mapped, bad files are named, and export/import round-trip.
+#include <array>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <lookaround/adapters/model_weights.hpp>
+#include <lookaround/agent/agent.hpp>
 #include <lookaround/nn/categorical.hpp>
 #include <support/fixture.hpp>
 
@@ -289,4 +291,35 @@ TEST_CASE("weights: a lookaround model and its outputs, exported for the PyTorch
   CHECK(back.view().find("fuse.3.num_batches_tracked")->dtype == "I64");
   CHECK(back.view().find("sense_im.0.weight")->shape == std::vector<std::uint64_t>{64, 3, 5, 5});
   CHECK(back.view().find("decode.4.weight")->shape == std::vector<std::uint64_t>{64, 24, 5, 5});
+}
+
+TEST_CASE("weights: an Agent built from a safetensors file acts as one from its checkpoint",
+          "[weights][agent]") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(LOOKAROUND_TEST_OUTPUT_DIR) / "weights_agent";
+  fs::create_directories(dir);
+  model::LookAroundModel<sun360_16> m;
+  Rng rng(11);
+  m.reset_parameters(rng);
+  for (auto* b : m.buffers()) b->value.setRandom();
+  const std::array<double, 3> mean{100, 110, 120};
+  model::save_weights(dir / "m.ckpt", m, &mean);
+  save_safetensors(m, dir / "m.safetensors", {{"mean", "100,110,120"}});
+
+  Agent<sun360_16> from_ckpt(dir / "m.ckpt");
+  model::LookAroundModel<sun360_16> loaded(options_for(weights_layout(dir / "m.safetensors")));
+  const auto w = load_model_weights(loaded, dir / "m.safetensors");
+  const auto mv = channel_mean(w, 3);
+  Agent<sun360_16> from_file(std::move(loaded), {mv[0], mv[1], mv[2]});
+  CHECK(from_file.mean() == from_ckpt.mean());
+
+  std::vector<std::uint8_t> view(sun360_16::view_size);
+  Proprioception p{};
+  for (int t = 0; t < 3; ++t) {
+    for (std::size_t k = 0; k < view.size(); ++k) view[k] = static_cast<std::uint8_t>(k * 7 + t);
+    CHECK(from_file.observe(view.data(), p) == from_ckpt.observe(view.data(), p));
+    CHECK(from_file.probabilities() == from_ckpt.probabilities());
+    p.delta_azimuth = 1;
+  }
+  CHECK(from_file.prediction() == from_ckpt.prediction());
 }

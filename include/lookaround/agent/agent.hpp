@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "lookaround/env/look_around_env.hpp"
 #include "lookaround/model/look_around_model.hpp"
@@ -26,6 +27,13 @@ class Agent {
                  std::uint64_t seed = 1)
       : model_(options), rng_(seed) {
     mean_ = model::stored_mean<G::channels>(model::load_weights(model_, checkpoint));
+    model_.set_training(false);
+    reset();
+  }
+  /// Takes a model whose weights are already loaded (e.g. by adapters::load_model_weights from a
+  /// safetensors file) and the per-channel mean (0-255 scale) its inputs are centred with.
+  Agent(Model model, const std::array<double, G::channels>& mean, std::uint64_t seed = 1)
+      : model_(std::move(model)), rng_(seed), mean_(mean) {
     model_.set_training(false);
     reset();
   }
