@@ -78,7 +78,7 @@ bool with_geometry(int n, int m, int c, int h, double first_azimuth, F&& f) {
   one.template operator()<modelnet>();
   one.template operator()<sun360_16>();
   one.template operator()<modelnet_16>();
-  one.template operator()<Geometry<4, 8, 8, 8, 3, 45.0>>();  // sun360_8, the tests' small grids
+  one.template operator()<Geometry<4, 8, 8, 8, 3, FirstAzimuthDeg<45>>>();  // sun360_8, the tests' small grids
   one.template operator()<Geometry<4, 8, 8, 8, 3>>();
   return done;
 }
@@ -220,7 +220,7 @@ int run(int argc, char** argv) {
     };
     if (try_one.template operator()<sun360>() || try_one.template operator()<modelnet>() ||
         try_one.template operator()<sun360_16>() || try_one.template operator()<modelnet_16>() ||
-        try_one.template operator()<Geometry<4, 8, 8, 8, 3, 45.0>>())
+        try_one.template operator()<Geometry<4, 8, 8, 8, 3, FirstAzimuthDeg<45>>>())
       return 0;
     throw std::runtime_error(file.string() + ": an HDF5 file no known geometry reads:" + errors);
 #else
