@@ -301,7 +301,8 @@ TEST_CASE("weights: an Agent built from a safetensors file acts as one from its 
   model::LookAroundModel<sun360_16> m;
   Rng rng(11);
   m.reset_parameters(rng);
-  for (auto* b : m.buffers()) b->value.setRandom();
+  // Random running statistics, variances kept positive so evaluation mode is finite.
+  for (auto* b : m.buffers()) b->value = b->value.setRandom().array().abs() + 0.25f;
   const std::array<double, 3> mean{100, 110, 120};
   model::save_weights(dir / "m.ckpt", m, &mean);
   save_safetensors(m, dir / "m.safetensors", {{"mean", "100,110,120"}});
