@@ -2,8 +2,8 @@
 // resumes: tensors, Adam moments and steps, the RNG. The seeds hold the state of two small
 // parameters (a whole model's checkpoint is megabytes: too big to mutate usefully), and the
 // model's own parameters are tried too, so that a mismatch is refused with a message.
-#include <lookaround/model/look_around_model.hpp>
 #include <lookaround/model/checkpoint.hpp>
+#include <lookaround/model/look_around_model.hpp>
 #include <lookaround/training/model_state.hpp>
 
 #include "fuzz_seeds.hpp"

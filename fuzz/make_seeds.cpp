@@ -4,8 +4,8 @@
 // Committed; re-run when a format changes. A new target adds one block here.
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/io/png.hpp>
-#include <lookaround/optim/adam.hpp>
 #include <lookaround/model/checkpoint.hpp>
+#include <lookaround/optim/adam.hpp>
 #include <lookaround/training/model_state.hpp>
 
 #include <iostream>

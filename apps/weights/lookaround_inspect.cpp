@@ -78,7 +78,8 @@ bool with_geometry(int n, int m, int c, int h, double first_azimuth, F&& f) {
   one.template operator()<modelnet>();
   one.template operator()<sun360_16>();
   one.template operator()<modelnet_16>();
-  one.template operator()<Geometry<4, 8, 8, 8, 3, FirstAzimuthDeg<45>>>();  // sun360_8, the tests' small grids
+  one.template
+  operator()<Geometry<4, 8, 8, 8, 3, FirstAzimuthDeg<45>>>();  // sun360_8, the tests' small grids
   one.template operator()<Geometry<4, 8, 8, 8, 3>>();
   return done;
 }

@@ -9,9 +9,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
-#include <cstddef>
 #include <lookaround/agent/agent.hpp>
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/nn/kernels/simd.hpp>

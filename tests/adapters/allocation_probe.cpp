@@ -38,4 +38,6 @@ void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
     largest.store(n, std::memory_order_relaxed);
   return std::malloc(n ? n : 1);
 }
-void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}

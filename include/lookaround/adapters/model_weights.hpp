@@ -11,8 +11,8 @@
 
 #include "lookaround/adapters/safetensors.hpp"
 #include "lookaround/adapters/weights_layout.hpp"
-#include "lookaround/model/look_around_model.hpp"
 #include "lookaround/model/checkpoint.hpp"
+#include "lookaround/model/look_around_model.hpp"
 #include "lookaround/training/model_state.hpp"
 
 namespace lookaround::adapters {
