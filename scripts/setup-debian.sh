@@ -14,6 +14,7 @@ packages=(
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
   nlohmann-json3-dev          # JSON for the safetensors weights adapter (LOOKAROUND_WITH_SAFETENSORS)
   libbenchmark-dev            # benchmarks (optional)
+  "$@"                        # extra packages a caller asks for (scripts/setup-benchmarks.sh)
 )
 as_root=()
 [ "$(id -u)" -eq 0 ] || as_root=(sudo)
