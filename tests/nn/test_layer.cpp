@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <lookaround/nn/avg_pool2d.hpp>
 #include <lookaround/nn/batch_norm1d.hpp>
+#include <lookaround/nn/chain.hpp>
 #include <lookaround/nn/conv2d.hpp>
 #include <lookaround/nn/conv_transpose2d.hpp>
 #include <lookaround/nn/layer.hpp>
@@ -24,6 +25,9 @@ static_assert(const_forward_in_both<nn::AvgPool2d> && const_forward_in_both<nn::
 static_assert(const_forward_in_both<nn::LeakyReLU>);
 // BatchNorm1d updates its running statistics in training mode's forward.
 static_assert(layer_in_both<nn::BatchNorm1d> && !nn::ConstForwardLayer<nn::BatchNorm1d<float>>);
+// A chain of layers is a layer.
+static_assert(nn::ConstForwardLayer<nn::Chain<nn::Conv2d<float>, nn::ReLU<float>>>);
+static_assert(nn::ConstForwardLayer<nn::Chain<nn::ConvTranspose2d<double>>>);
 
 namespace {
 
@@ -113,4 +117,49 @@ TEST_CASE("Every layer keeps the contract of layer.hpp", "[nn][layer]") {
     check_contract(leaky, 6, 6);
     check_contract(norm, 6, 6);
   }
+  SECTION("Chain") {
+    nn::Chain<nn::Conv2d<double>, nn::ReLU<double>, nn::AvgPool2d<double>> chain(
+        nn::Conv2d<double>(2, 3, 3, 1, 1, 9, 8), nn::ReLU<double>(),
+        nn::AvgPool2d<double>(3, 3, 2, 9, 8));
+    reset_for_contract(chain.layer<0>());
+    check_contract(chain, chain.layer<0>().in_features(), chain.layer<2>().out_features());
+  }
+}
+
+TEST_CASE("A chain computes what its layers compute one after another", "[nn][layer]") {
+  nn::Conv2d<double> conv(2, 3, 3, 1, 1, 9, 8);
+  reset_for_contract(conv);
+  nn::MaxPool2d<double> pool(3, 3, 2, 9, 8);
+  nn::LeakyReLU<double> act(0.2);
+  nn::Chain<nn::Conv2d<double>, nn::MaxPool2d<double>, nn::LeakyReLU<double>> chain(conv, pool,
+                                                                                    act);
+  REQUIRE(chain.parameters().size() == conv.parameters().size());
+  Rng rng(11);
+  const auto x = contract_random(4, conv.in_features(), rng);
+  const auto dy = contract_random(4, pool.out_features(), rng);
+
+  // By hand: forward through the three layers, backward in reverse.
+  nn::Tensor<double> a, b, y, g1, g2, dx;
+  nn::Conv2d<double>::Cache cc;
+  nn::MaxPool2d<double>::Cache pc;
+  nn::LeakyReLU<double>::Cache ac;
+  conv.forward(x, a, cc);
+  pool.forward(a, b, pc);
+  act.forward(b, y, ac);
+  for (auto* p : conv.parameters()) p->zero_grad();
+  act.backward(dy, &g1, ac);
+  pool.backward(g1, &g2, pc);
+  conv.backward(g2, &dx, cc);
+
+  decltype(chain)::Cache cache;
+  nn::Tensor<double> chain_y, chain_infer, chain_dx;
+  chain.forward(x, chain_y, cache);
+  chain.forward(x, chain_infer);
+  for (auto* p : chain.parameters()) p->zero_grad();
+  chain.backward(dy, &chain_dx, cache);
+  CHECK(chain_y == y);
+  CHECK(chain_infer == y);
+  CHECK(chain_dx == dx);
+  const auto mine = chain.parameters(), theirs = conv.parameters();
+  for (std::size_t k = 0; k < mine.size(); ++k) CHECK(mine[k]->grad == theirs[k]->grad);
 }

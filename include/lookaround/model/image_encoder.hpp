@@ -5,9 +5,11 @@
 
 #include <array>
 #include <string>
+#include <utility>
 
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/nn/avg_pool2d.hpp"
+#include "lookaround/nn/chain.hpp"
 #include "lookaround/nn/conv2d.hpp"
 #include "lookaround/nn/linear.hpp"
 #include "lookaround/nn/max_pool2d.hpp"
@@ -38,23 +40,16 @@ class ImageEncoder {
   /// Output channels of stage s (0 = the first convolution): 32, except 64 for the last.
   static constexpr int stage_channels(int s) { return s == pools - 1 ? final_channels : 32; }
 
-  struct Stage {
-    nn::Conv2d<S> conv;
-    nn::ReLU<S> relu;
-    nn::AvgPool2d<S> pool;
-  };
-  struct StageCache {
-    typename nn::Conv2d<S>::Cache conv;
-    typename nn::ReLU<S>::Cache relu;
-    typename nn::AvgPool2d<S>::Cache pool;
-    nn::Tensor<S> conv_out, relu_out, pool_out;
-  };
+  /// The first scale step pools before its ReLU (as published; max pooling commutes with it),
+  /// each further one after.
+  using FirstStage = nn::Chain<nn::Conv2d<S>, nn::MaxPool2d<S>, nn::ReLU<S>>;
+  using Stage = nn::Chain<nn::Conv2d<S>, nn::ReLU<S>, nn::AvgPool2d<S>>;
+
   struct Cache {
-    typename nn::Conv2d<S>::Cache conv0;
-    typename nn::MaxPool2d<S>::Cache pool0;
-    typename nn::ReLU<S>::Cache relu0;
-    nn::Tensor<S> conv0_out, pool0_out, relu0_out;
-    std::array<StageCache, extra_stages> stages;
+    typename FirstStage::Cache first;
+    nn::Tensor<S> first_out;
+    std::array<typename Stage::Cache, extra_stages> stages;
+    std::array<nn::Tensor<S>, extra_stages> stage_out;
     typename nn::Linear<S>::Cache fc;
     typename nn::ReLU<S>::Cache fc_relu;
     nn::Tensor<S> fc_out;
@@ -62,30 +57,25 @@ class ImageEncoder {
 
   /// Parameter names follow the published nn.Sequential: "<prefix>.0" conv, "<prefix>.3", ...
   explicit ImageEncoder(const std::string& prefix = "sense_im")
-      : conv0_(G::channels, stage_channels(0), 5, 1, 2, G::height, G::width, prefix + ".0"),
-        pool0_(stage_channels(0), 3, 2, G::height, G::width),
+      : first_(nn::Conv2d<S>(G::channels, stage_channels(0), 5, 1, 2, G::height, G::width,
+                             prefix + ".0"),
+               nn::MaxPool2d<S>(stage_channels(0), 3, 2, G::height, G::width), nn::ReLU<S>()),
         stages_(make_stages(prefix)),
         fc_(flat_features, out_features, prefix + "." + std::to_string(3 * pools + 1)) {}
 
   void reset_parameters(nn::Init init, Rng& rng) {
-    conv0_.reset_parameters(init, rng);
-    for (auto& s : stages_) s.conv.reset_parameters(init, rng);
+    first_.template layer<0>().reset_parameters(init, rng);
+    for (auto& s : stages_) s.template layer<0>().reset_parameters(init, rng);
     fc_.reset_parameters(init, rng);
   }
 
   /// x: (batch, C*H*W) views; y: (batch, 256) features.
   void forward(const nn::Tensor<S>& x, nn::Tensor<S>& y, Cache& c) const {
-    conv0_.forward(x, c.conv0_out, c.conv0);
-    pool0_.forward(c.conv0_out, c.pool0_out, c.pool0);
-    relu0_.forward(c.pool0_out, c.relu0_out, c.relu0);
-    const nn::Tensor<S>* in = &c.relu0_out;
-    for (int s = 0; s < extra_stages; ++s) {
-      auto& sc = c.stages[static_cast<std::size_t>(s)];
-      const auto& st = stages_[static_cast<std::size_t>(s)];
-      st.conv.forward(*in, sc.conv_out, sc.conv);
-      st.relu.forward(sc.conv_out, sc.relu_out, sc.relu);
-      st.pool.forward(sc.relu_out, sc.pool_out, sc.pool);
-      in = &sc.pool_out;
+    first_.forward(x, c.first_out, c.first);
+    const nn::Tensor<S>* in = &c.first_out;
+    for (std::size_t s = 0; s < stages_.size(); ++s) {
+      stages_[s].forward(*in, c.stage_out[s], c.stages[s]);
+      in = &c.stage_out[s];
     }
     fc_.forward(*in, c.fc_out, c.fc);
     fc_relu_.forward(c.fc_out, y, c.fc_relu);
@@ -96,22 +86,16 @@ class ImageEncoder {
                 nn::Tensor<S>& scratch_b) {
     fc_relu_.backward(dy, &scratch_a, c.fc_relu);
     fc_.backward(scratch_a, &scratch_b, c.fc);
-    for (int s = extra_stages - 1; s >= 0; --s) {
-      auto& st = stages_[static_cast<std::size_t>(s)];
-      const auto& sc = c.stages[static_cast<std::size_t>(s)];
-      st.pool.backward(scratch_b, &scratch_a, sc.pool);
-      st.relu.backward(scratch_a, &scratch_b, sc.relu);
-      st.conv.backward(scratch_b, &scratch_a, sc.conv);
+    for (std::size_t s = stages_.size(); s-- > 0;) {
+      stages_[s].backward(scratch_b, &scratch_a, c.stages[s]);
       std::swap(scratch_a, scratch_b);
     }
-    relu0_.backward(scratch_b, &scratch_a, c.relu0);
-    pool0_.backward(scratch_a, &scratch_b, c.pool0);
-    conv0_.backward(scratch_b, nullptr, c.conv0);
+    first_.backward(scratch_b, nullptr, c.first);
   }
 
   nn::ParameterList<S> parameters() {
-    nn::ParameterList<S> p = conv0_.parameters();
-    for (auto& s : stages_) nn::append_parameters(p, s.conv.parameters());
+    nn::ParameterList<S> p = first_.parameters();
+    for (auto& s : stages_) nn::append_parameters(p, s.parameters());
     nn::append_parameters(p, fc_.parameters());
     return p;
   }
@@ -128,14 +112,12 @@ class ImageEncoder {
   // Stage k >= 1 works on the size after k poolings; its conv is layer 3k of the Sequential.
   static Stage make_stage(const std::string& prefix, int k) {
     const int size = detail::pooled_times(G::height, k);
-    return Stage{nn::Conv2d<S>(stage_channels(k - 1), stage_channels(k), 5, 1, 2, size, size,
+    return Stage(nn::Conv2d<S>(stage_channels(k - 1), stage_channels(k), 5, 1, 2, size, size,
                                prefix + "." + std::to_string(3 * k)),
-                 nn::ReLU<S>(), nn::AvgPool2d<S>(stage_channels(k), 3, 2, size, size)};
+                 nn::ReLU<S>(), nn::AvgPool2d<S>(stage_channels(k), 3, 2, size, size));
   }
 
-  nn::Conv2d<S> conv0_;
-  nn::MaxPool2d<S> pool0_;
-  nn::ReLU<S> relu0_;
+  FirstStage first_;
   std::array<Stage, extra_stages> stages_;
   nn::Linear<S> fc_;
   nn::ReLU<S> fc_relu_;

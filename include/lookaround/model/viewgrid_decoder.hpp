@@ -5,9 +5,11 @@
 
 #include <array>
 #include <string>
+#include <utility>
 
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/nn/batch_norm1d.hpp"
+#include "lookaround/nn/chain.hpp"
 #include "lookaround/nn/conv_transpose2d.hpp"
 #include "lookaround/nn/leaky_relu.hpp"
 #include "lookaround/nn/linear.hpp"
@@ -25,17 +27,16 @@ class ViewgridDecoder {
   static constexpr int up_in(int k) { return k == 0 ? 64 : (k == 1 ? 256 : 128); }
   static constexpr int up_out(int k) { return k == ups - 1 ? out_maps : up_in(k + 1); }
 
-  struct UpCache {
-    typename nn::ConvTranspose2d<S>::Cache conv;
-    typename nn::LeakyReLU<S>::Cache act;
-    nn::Tensor<S> conv_out, act_out;
-  };
+  /// One scale step: a stride-2 ConvTranspose(5), then LeakyReLU.
+  using Up = nn::Chain<nn::ConvTranspose2d<S>, nn::LeakyReLU<S>>;
+
   struct Cache {
     typename nn::BatchNorm1d<S>::Cache bn;
     typename nn::Linear<S>::Cache fc;
     typename nn::LeakyReLU<S>::Cache fc_act;
     nn::Tensor<S> bn_out, fc_out, fc_act_out;
-    std::array<UpCache, ups> up;
+    std::array<typename Up::Cache, ups> up;
+    std::array<nn::Tensor<S>, ups - 1> up_out;  ///< every up-step's output but the last (y)
   };
 
   /// Names follow the published Sequential: "<prefix>.0" BatchNorm, ".1" Linear, ".4" ... up-convs.
@@ -47,7 +48,7 @@ class ViewgridDecoder {
 
   void reset_parameters(nn::Init init, Rng& rng) {
     fc_.reset_parameters(init, rng);
-    for (auto& u : up_) u.conv.reset_parameters(init, rng);
+    for (auto& u : up_) u.template layer<0>().reset_parameters(init, rng);
   }
   void set_training(bool on) { bn_.set_training(on); }
 
@@ -57,28 +58,19 @@ class ViewgridDecoder {
     fc_.forward(c.bn_out, c.fc_out, c.fc);
     fc_act_.forward(c.fc_out, c.fc_act_out, c.fc_act);
     const nn::Tensor<S>* in = &c.fc_act_out;
-    for (int k = 0; k < ups; ++k) {
-      auto& uc = c.up[static_cast<std::size_t>(k)];
-      const auto& u = up_[static_cast<std::size_t>(k)];
-      u.conv.forward(*in, uc.conv_out, uc.conv);
-      if (k == ups - 1) {
-        u.act.forward(uc.conv_out, y, uc.act);
-      } else {
-        u.act.forward(uc.conv_out, uc.act_out, uc.act);
-        in = &uc.act_out;
-      }
+    for (std::size_t k = 0; k < up_.size(); ++k) {
+      nn::Tensor<S>& out = k + 1 == up_.size() ? y : c.up_out[k];
+      up_[k].forward(*in, out, c.up[k]);
+      in = &out;
     }
   }
 
   /// Accumulates parameter gradients and writes dL/dh.
   void backward(const nn::Tensor<S>& dy, nn::Tensor<S>& dh, const Cache& c) {
     const nn::Tensor<S>* g = &dy;
-    for (int k = ups - 1; k >= 0; --k) {
-      auto& u = up_[static_cast<std::size_t>(k)];
-      const auto& uc = c.up[static_cast<std::size_t>(k)];
-      u.act.backward(*g, &scratch_a_, uc.act);
-      u.conv.backward(scratch_a_, &scratch_b_, uc.conv);
-      g = &scratch_b_;
+    for (std::size_t k = up_.size(); k-- > 0; g = &scratch_b_) {
+      up_[k].backward(*g, &scratch_a_, c.up[k]);
+      std::swap(scratch_a_, scratch_b_);
     }
     fc_act_.backward(scratch_b_, &scratch_a_, c.fc_act);
     fc_.backward(scratch_a_, &scratch_b_, c.fc);
@@ -88,21 +80,17 @@ class ViewgridDecoder {
   nn::ParameterList<S> parameters() {
     nn::ParameterList<S> p = bn_.parameters();
     nn::append_parameters(p, fc_.parameters());
-    for (auto& u : up_) nn::append_parameters(p, u.conv.parameters());
+    for (auto& u : up_) nn::append_parameters(p, u.parameters());
     return p;
   }
   nn::ParameterList<S> buffers() { return bn_.buffers(); }
 
  private:
-  struct Up {
-    nn::ConvTranspose2d<S> conv;
-    nn::LeakyReLU<S> act;
-  };
   template <int... k>
   static std::array<Up, ups> make_ups(const std::string& prefix, std::integer_sequence<int, k...>) {
-    return {Up{nn::ConvTranspose2d<S>(up_in(k), up_out(k), 5, 2, 2, 1, 4 << k, 4 << k,
+    return {Up(nn::ConvTranspose2d<S>(up_in(k), up_out(k), 5, 2, 2, 1, 4 << k, 4 << k,
                                       prefix + "." + std::to_string(4 + 2 * k)),
-               nn::LeakyReLU<S>(k == ups - 1 ? S(0.8) : S(0.2))}...};
+               nn::LeakyReLU<S>(k == ups - 1 ? S(0.8) : S(0.2)))...};
   }
 
   nn::BatchNorm1d<S> bn_;
