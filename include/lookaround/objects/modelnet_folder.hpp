@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "lookaround/core/shuffle.hpp"
 #include "lookaround/objects/object_dataset.hpp"
 #include "lookaround/objects/off_reader.hpp"
 
@@ -115,11 +116,8 @@ ModelNetConversion<G> convert_modelnet_folder(const std::filesystem::path& root,
       std::size_t n_val = static_cast<std::size_t>(
           std::llround(options.val_share * static_cast<double>(offs.size())));
       if (!offs.empty()) n_val = std::min(n_val, offs.size() - 1);
-      std::vector<std::size_t> order(offs.size());
-      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
       Rng rng = derived_rng(options.seed, (std::uint64_t{1} << 48) + c);
-      for (std::size_t k = order.size(); k > 1; --k)
-        std::swap(order[k - 1], order[uniform_index(rng, k)]);
+      const std::vector<std::size_t> order = shuffled_order(offs.size(), rng);
       std::vector<bool> to_val(offs.size(), false);
       for (std::size_t k = 0; k < n_val; ++k) to_val[order[k]] = true;
       for (std::size_t k = 0; k < offs.size(); ++k)
