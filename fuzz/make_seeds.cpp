@@ -76,25 +76,25 @@ int main(int argc, char** argv) {
     optim::Adam<float> adam(small.list);
     adam.step();
     Rng rng(3);
-    training::Checkpoint<float> ck;
-    ck.shape = training::checkpoint_shape<CG, paper_actions, float>();
+    model::Checkpoint<float> ck;
+    ck.shape = model::checkpoint_shape<CG, paper_actions, float>();
     training::store_tensors(small.list, ck);
     training::store_optimizer(adam, ck);
     ck.meta["rng"] = training::rng_state(rng);
     ck.meta["mean"] = "127.5";
-    training::save_checkpoint(ckpt / "small_state.ckpt", ck);
+    model::save_checkpoint(ckpt / "small_state.ckpt", ck);
     ck.tensors.erase("b");
     ck.tensors["empty"] = nn::Tensor<float>(0, 4);
-    training::save_checkpoint(ckpt / "missing_b.ckpt", ck);
+    model::save_checkpoint(ckpt / "missing_b.ckpt", ck);
   }
 
   // Found by fuzzing: a tensor of 2^63 x 0 (69 bytes; Eigen aborted on the negative size).
   {
-    training::Checkpoint<float> ck;
-    ck.shape = training::checkpoint_shape<CG, paper_actions, float>();
+    model::Checkpoint<float> ck;
+    ck.shape = model::checkpoint_shape<CG, paper_actions, float>();
     ck.tensors["w"] = nn::Tensor<float>(0, 0);
     const fs::path path = folder(found, "fuzz_checkpoint") / "huge_rows.ckpt";
-    training::save_checkpoint(path, ck);
+    model::save_checkpoint(path, ck);
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
     f.seekp(static_cast<std::streamoff>(fs::file_size(path) - 16));
     const std::uint64_t rows = std::uint64_t{1} << 63;

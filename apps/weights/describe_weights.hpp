@@ -80,13 +80,13 @@ inline void describe_checkpoint(const std::filesystem::path& path) {
                     static_cast<long>(t.cols()));
   };
   if (shape.scalar_bytes == 8)
-    show(training::load_checkpoint<double>(path, shape));
+    show(model::load_checkpoint<double>(path, shape));
   else
-    show(training::load_checkpoint<float>(path, shape));
+    show(model::load_checkpoint<float>(path, shape));
   bool known = with_known_model(
       [&]<class G, class A>() {
-        return training::checkpoint_shape<G, A, float>() == shape ||
-               training::checkpoint_shape<G, A, double>() == shape;
+        return model::checkpoint_shape<G, A, float>() == shape ||
+               model::checkpoint_shape<G, A, double>() == shape;
       },
       [&]<class G, class A>() {
         std::printf("  fits %s\n", G::elevations == 4

@@ -197,7 +197,7 @@ int run(int argc, char** argv) {
                                ", not a geometry this program reads");
     return 0;
   }
-  if (h.starts_with(std::string(training::detail::checkpoint_magic, 8))) {
+  if (h.starts_with(std::string(model::checkpoint_magic, 8))) {
     apps::describe_checkpoint(file);
     return 0;
   }

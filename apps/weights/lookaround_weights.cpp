@@ -82,7 +82,7 @@ int run(int argc, char** argv) {
   if (cmd == "export" && args.size() == 3) {
     const auto shape = adapters::peek_checkpoint_shape(args[1]);
     const bool ok = apps::with_known_model(
-        [&]<class G, class A>() { return training::checkpoint_shape<G, A, float>() == shape; },
+        [&]<class G, class A>() { return model::checkpoint_shape<G, A, float>() == shape; },
         [&]<class G, class A>() { adapters::export_safetensors<G, A>(args[1], args[2]); });
     if (!ok)
       throw std::runtime_error(

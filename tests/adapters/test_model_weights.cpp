@@ -233,7 +233,7 @@ TEST_CASE("weights: export, import and native checkpoints round-trip", "[weights
   // Through a native checkpoint and back: the same bytes as a direct export of the same model.
   import_safetensors<sun360_16, paper_actions>(dir / "a.safetensors", dir / "a.ckpt");
   CHECK(peek_checkpoint_shape(dir / "a.ckpt") ==
-        training::checkpoint_shape<sun360_16, paper_actions, float>());
+        model::checkpoint_shape<sun360_16, paper_actions, float>());
   model::LookAroundModel<sun360_16> c;
   CHECK(load_model_weights(c, dir / "a.ckpt").format == "lookaround checkpoint");
   export_safetensors<sun360_16, paper_actions>(dir / "a.ckpt", dir / "b.safetensors");

@@ -59,7 +59,7 @@ TEST_CASE("lookaround_weights imports, exports and inspects", "[apps][weights]")
   REQUIRE(r.status == 0);
   CHECK_THAT(r.out, Contains("LSTM named 'aggregate.*' (published)") && Contains("wrote"));
   CHECK(adapters::peek_checkpoint_shape(dir / "a.ckpt") ==
-        training::checkpoint_shape<sun360_16, paper_actions, float>());
+        model::checkpoint_shape<sun360_16, paper_actions, float>());
   model::LookAroundModel<sun360_16> b;
   CHECK(adapters::load_model_weights(b, dir / "a.ckpt").metadata.at("mean") ==
         "119.16,107.68,95.12");

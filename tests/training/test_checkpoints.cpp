@@ -68,13 +68,13 @@ TEST_CASE("save -> load gives identical predictions through the Agent", "[traini
 
 TEST_CASE("bad checkpoints fail with an error that names the problem", "[training][checkpoint]") {
   const auto dir = scratch_dir("bad");
-  training::Checkpoint<float> ck;
-  ck.shape = training::checkpoint_shape<G, paper_actions, float>();
+  model::Checkpoint<float> ck;
+  ck.shape = model::checkpoint_shape<G, paper_actions, float>();
   ck.meta["mean"] = "1,2,3";
   ck.tensors["w"] = nn::Tensor<float>::Ones(3, 4);
   const auto good = dir / "good.ckpt";
-  training::save_checkpoint(good, ck);
-  const auto loaded = training::load_checkpoint<float>(good, ck.shape);
+  model::save_checkpoint(good, ck);
+  const auto loaded = model::load_checkpoint<float>(good, ck.shape);
   CHECK(loaded.tensor("w") == ck.tensors["w"]);
   CHECK(loaded.value("mean") == "1,2,3");
 
@@ -82,25 +82,25 @@ TEST_CASE("bad checkpoints fail with an error that names the problem", "[trainin
   const auto size = fs::file_size(good);
   fs::copy_file(good, dir / "short.ckpt");
   fs::resize_file(dir / "short.ckpt", size - 5);
-  CHECK_THROWS_WITH(training::load_checkpoint<float>(dir / "short.ckpt", ck.shape),
+  CHECK_THROWS_WITH(model::load_checkpoint<float>(dir / "short.ckpt", ck.shape),
                     Catch::Contains("truncated"));
   // Another geometry.
-  CHECK_THROWS_WITH(training::load_checkpoint<float>(
-                        good, training::checkpoint_shape<sun360, paper_actions, float>()),
+  CHECK_THROWS_WITH(model::load_checkpoint<float>(
+                        good, model::checkpoint_shape<sun360, paper_actions, float>()),
                     Catch::Contains("made for another geometry (4x8 views of 3x8x8"));
   // Another scalar type.
-  CHECK_THROWS_WITH(training::load_checkpoint<double>(
-                        good, training::checkpoint_shape<G, paper_actions, double>()),
+  CHECK_THROWS_WITH(model::load_checkpoint<double>(
+                        good, model::checkpoint_shape<G, paper_actions, double>()),
                     Catch::Contains("4-byte scalars"));
   // Wrong magic.
   {
     std::fstream f(dir / "good.ckpt", std::ios::in | std::ios::out | std::ios::binary);
     f.write("XXXX", 4);
   }
-  CHECK_THROWS_WITH(training::load_checkpoint<float>(good, ck.shape),
+  CHECK_THROWS_WITH(model::load_checkpoint<float>(good, ck.shape),
                     Catch::Contains("wrong magic"));
   // A checkpoint without the model's parameters cannot be loaded into a model.
-  training::save_checkpoint(good, ck);
+  model::save_checkpoint(good, ck);
   Model m;
   CHECK_THROWS_WITH(training::restore_tensors(m.parameters(), ck),
                     Catch::Contains("no tensor 'sense_im.0.weight'"));
@@ -112,20 +112,20 @@ TEST_CASE("bad checkpoints fail with an error that names the problem", "[trainin
   // refused before it reaches Eigen as a negative size (found by fuzzing; 69 bytes).
   for (const std::uint64_t dims : {std::uint64_t{1} << 63, ~std::uint64_t{0}})
     for (const bool rows_huge : {true, false}) {
-      training::Checkpoint<float> empty;
+      model::Checkpoint<float> empty;
       empty.shape = ck.shape;
       empty.tensors["w"] = nn::Tensor<float>(0, 0);
-      training::save_checkpoint(dir / "huge.ckpt", empty);
+      model::save_checkpoint(dir / "huge.ckpt", empty);
       std::fstream f(dir / "huge.ckpt", std::ios::in | std::ios::out | std::ios::binary);
       f.seekp(static_cast<std::streamoff>(fs::file_size(dir / "huge.ckpt") - (rows_huge ? 16 : 8)));
       f.write(reinterpret_cast<const char*>(&dims), 8);
       f.close();
       REQUIRE(fs::file_size(dir / "huge.ckpt") == 69);
-      CHECK_THROWS_WITH(training::load_checkpoint<float>(dir / "huge.ckpt", ck.shape),
+      CHECK_THROWS_WITH(model::load_checkpoint<float>(dir / "huge.ckpt", ck.shape),
                         Catch::Contains("corrupt shape of tensor 'w'"));
     }
   // Nothing already written is lost: a failed save leaves the old file.
-  CHECK_THROWS(training::save_checkpoint(dir / "no_such_dir" / "x.ckpt", ck));
+  CHECK_THROWS(model::save_checkpoint(dir / "no_such_dir" / "x.ckpt", ck));
   CHECK(fs::exists(good));
 }
 

@@ -204,16 +204,16 @@ inline bool is_native_checkpoint(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   char magic[8] = {};
   in.read(magic, 8);
-  return in && std::memcmp(magic, training::detail::checkpoint_magic, 8) == 0;
+  return in && std::memcmp(magic, model::checkpoint_magic, 8) == 0;
 }
 
 /// The geometry a native checkpoint was written for (its header only).
-inline training::CheckpointShape peek_checkpoint_shape(const std::filesystem::path& path) {
+inline model::CheckpointShape peek_checkpoint_shape(const std::filesystem::path& path) {
   if (!is_native_checkpoint(path))
     throw std::runtime_error("checkpoint " + path.string() + ": not a lookaround checkpoint");
   std::ifstream in(path, std::ios::binary);
   in.seekg(12);
-  training::CheckpointShape s;
+  model::CheckpointShape s;
   for (std::uint32_t* f :
        {&s.elevations, &s.azimuths, &s.channels, &s.height, &s.width, &s.actions, &s.scalar_bytes})
     in.read(reinterpret_cast<char*>(f), 4);
@@ -229,7 +229,7 @@ LoadedWeights load_model_weights(model::LookAroundModel<G, A, S>& model,
                                  const std::filesystem::path& path, const WeightsOptions& o = {}) {
   LoadedWeights r;
   if (is_native_checkpoint(path)) {
-    const auto ck = training::load_checkpoint<S>(path, training::checkpoint_shape<G, A, S>());
+    const auto ck = model::load_checkpoint<S>(path, model::checkpoint_shape<G, A, S>());
     training::restore_tensors(model.parameters(), ck);
     training::restore_tensors(model.buffers(), ck);
     r.format = "lookaround checkpoint";
@@ -291,13 +291,13 @@ std::vector<std::string> import_safetensors(const std::filesystem::path& in,
                                             const WeightsOptions& o = {}) {
   model::LookAroundModel<G, A, float> m(options_for(weights_layout(in, o)));
   auto loaded = load_model_weights(m, in, o);
-  training::Checkpoint<float> ck;
-  ck.shape = training::checkpoint_shape<G, A, float>();
+  model::Checkpoint<float> ck;
+  ck.shape = model::checkpoint_shape<G, A, float>();
   ck.meta = loaded.metadata;
   ck.meta["normalize_decoder_input"] = m.options().normalize_decoder_input ? "true" : "false";
   training::store_tensors(m.parameters(), ck);
   training::store_tensors(m.buffers(), ck);
-  training::save_checkpoint(out, ck);
+  model::save_checkpoint(out, ck);
   return loaded.notes;
 }
 
@@ -305,7 +305,7 @@ std::vector<std::string> import_safetensors(const std::filesystem::path& in,
 /// optimizer's and the random generator's state).
 template <ViewgridGeometry G, ActionSpaceType A>
 void export_safetensors(const std::filesystem::path& in, const std::filesystem::path& out) {
-  const auto ck = training::load_checkpoint<float>(in, training::checkpoint_shape<G, A, float>());
+  const auto ck = model::load_checkpoint<float>(in, model::checkpoint_shape<G, A, float>());
   model::ModelOptions opts;
   if (auto it = ck.meta.find("normalize_decoder_input"); it != ck.meta.end())
     opts.normalize_decoder_input = it->second == "true";

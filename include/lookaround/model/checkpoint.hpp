@@ -23,7 +23,7 @@
 
 #include "lookaround/nn/tensor.hpp"
 
-namespace lookaround::training {
+namespace lookaround::model {
 
 struct CheckpointShape {
   std::uint32_t elevations = 0, azimuths = 0, channels = 0, height = 0, width = 0, actions = 0;
@@ -66,9 +66,11 @@ struct Checkpoint {
   }
 };
 
-namespace detail {
+/// A checkpoint file's first 8 bytes, then its format version (a little-endian uint32).
 inline constexpr char checkpoint_magic[8] = {'L', 'K', 'C', 'K', 'P', 'T', '0', '1'};
 inline constexpr std::uint32_t checkpoint_version = 1;
+
+namespace detail {
 
 class CheckpointReader {
  public:
@@ -133,8 +135,8 @@ void save_checkpoint(const std::filesystem::path& path, const Checkpoint<S>& ck)
       put(static_cast<std::uint32_t>(s.size()));
       out.write(s.data(), static_cast<std::streamsize>(s.size()));
     };
-    out.write(detail::checkpoint_magic, 8);
-    put(detail::checkpoint_version);
+    out.write(checkpoint_magic, 8);
+    put(checkpoint_version);
     for (std::uint32_t v :
          {ck.shape.elevations, ck.shape.azimuths, ck.shape.channels, ck.shape.height,
           ck.shape.width, ck.shape.actions, ck.shape.scalar_bytes})
@@ -165,11 +167,11 @@ Checkpoint<S> load_checkpoint(const std::filesystem::path& path, const Checkpoin
   detail::CheckpointReader r(path);
   char magic[8];
   r.bytes(magic, 8, "the magic number");
-  if (std::memcmp(magic, detail::checkpoint_magic, 8) != 0)
+  if (std::memcmp(magic, checkpoint_magic, 8) != 0)
     throw std::runtime_error("checkpoint " + r.path() +
                              ": wrong magic number (not a lookaround checkpoint)");
   const auto version = r.get<std::uint32_t>("the version");
-  if (version != detail::checkpoint_version)
+  if (version != checkpoint_version)
     throw std::runtime_error("checkpoint " + r.path() + ": unsupported version " +
                              std::to_string(version));
   Checkpoint<S> ck;
@@ -209,4 +211,4 @@ Checkpoint<S> load_checkpoint(const std::filesystem::path& path, const Checkpoin
   return ck;
 }
 
-}  // namespace lookaround::training
+}  // namespace lookaround::model

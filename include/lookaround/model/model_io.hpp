@@ -14,10 +14,7 @@
 
 namespace lookaround::model {
 
-using training::Checkpoint;
-using training::checkpoint_shape;
-using training::load_checkpoint;
-using training::save_checkpoint;
+using model::Checkpoint;
 
 template <class S>
 void store_tensors(const nn::ParameterList<S>& list, Checkpoint<S>& ck) {

@@ -16,7 +16,7 @@ using model::restore_tensors;
 using model::store_tensors;
 
 template <class S>
-void store_optimizer(const optim::Adam<S>& adam, Checkpoint<S>& ck) {
+void store_optimizer(const optim::Adam<S>& adam, model::Checkpoint<S>& ck) {
   for (const auto& s : adam.state()) {
     ck.tensors["adam.exp_avg/" + s.name] = s.exp_avg;
     ck.tensors["adam.exp_avg_sq/" + s.name] = s.exp_avg_sq;
@@ -24,7 +24,7 @@ void store_optimizer(const optim::Adam<S>& adam, Checkpoint<S>& ck) {
   }
 }
 template <class S>
-void restore_optimizer(optim::Adam<S>& adam, const Checkpoint<S>& ck) {
+void restore_optimizer(optim::Adam<S>& adam, const model::Checkpoint<S>& ck) {
   std::vector<optim::AdamState<S>> saved;
   for (const auto& s : adam.state())
     saved.push_back({s.name, std::stoll(ck.value("adam.step/" + s.name)),

@@ -216,8 +216,8 @@ class Trainer {
   }
 
   /// Everything needed to continue exactly: model, optimizer, RNG, counters, the data's mean.
-  Checkpoint<S> checkpoint() const {
-    Checkpoint<S> ck = model::weights_checkpoint(model_);
+  model::Checkpoint<S> checkpoint() const {
+    model::Checkpoint<S> ck = model::weights_checkpoint(model_);
     store_optimizer(*adam_, ck);
     ck.meta["rng"] = rng_state(rng_);
     ck.meta["epochs_done"] = std::to_string(epochs_done_);
@@ -274,8 +274,8 @@ class Trainer {
     out << r.epoch << ',' << r.iterations << ',' << r.loss << ',' << r.train_error << ','
         << r.entropy << ',' << r.val_error << ',' << r.seconds << '\n';
     const auto ck = checkpoint();
-    save_checkpoint(last_checkpoint(), ck);
-    if (best) save_checkpoint(best_checkpoint(), ck);
+    model::save_checkpoint(last_checkpoint(), ck);
+    if (best) model::save_checkpoint(best_checkpoint(), ck);
   }
 
   Model& model_;
