@@ -76,6 +76,15 @@ if(LOOKAROUND_WITH_OPENCV)
   target_link_libraries(lookaround_opencv INTERFACE lookaround opencv_core opencv_imgproc)
 endif()
 
+# Data-parallel training and sharded evaluation over MPI (adapters/mpi.hpp; Debian's OpenMPI:
+# libopenmpi-dev, openmpi-bin). The core never includes MPI: it talks through core/communicator.hpp.
+if(LOOKAROUND_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_library(lookaround_mpi INTERFACE)
+  add_library(lookaround::mpi ALIAS lookaround_mpi)
+  target_link_libraries(lookaround_mpi INTERFACE lookaround MPI::MPI_CXX)
+endif()
+
 # safetensors in and out (adapters/safetensors.hpp, model_weights.hpp) through nlohmann_json
 # (Debian's nlohmann-json3-dev, header-only); ON by default when it is found.
 find_package(nlohmann_json 3 QUIET)

@@ -12,6 +12,7 @@ packages=(
   clang libclang-rt-14-dev    # the clang build and the libFuzzer targets (fuzz/, scripts/fuzz.sh)
   libhdf5-dev                 # the optional HDF5 dataset adapter (tested when present)
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
+  libopenmpi-dev openmpi-bin  # the optional MPI adapter (LOOKAROUND_WITH_MPI)
   nlohmann-json3-dev          # JSON for the safetensors weights adapter (LOOKAROUND_WITH_SAFETENSORS)
   libbenchmark-dev            # benchmarks (optional)
   "$@"                        # extra packages a caller asks for (scripts/setup-benchmarks.sh)

@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include "lookaround/core/communicator.hpp"
 #include "lookaround/evaluation/episode_errors.hpp"
 #include "lookaround/policies/random_policy.hpp"
 #include "lookaround/rollout/episode_work.hpp"
@@ -33,6 +35,11 @@ struct EvaluationOptions {
   std::uint64_t seed = 1;
   /// Called after every batch with (episodes done, episodes in all), e.g. for a progress bar.
   std::function<void(std::size_t, std::size_t)> progress;
+  /// Null: one process, one random stream through all batches. Set: the batches are spread
+  /// over its processes, each batch drawing from its own stream (seeded by seed and its index),
+  /// and every process receives every episode's errors. The errors are then the same for any
+  /// number of processes (a LocalCommunicator included).
+  Communicator* communicator = nullptr;
 };
 
 /// Every episode's error after each glimpse: viewgrid v of `viewgrids` from start s = e * M + a,
@@ -65,6 +72,43 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   ro.glimpses = T;
   ro.memorize = options.memorize;
   const auto work = rollout::EpisodeWork<G>::every_start(n);
+  if (options.communicator) {
+    Communicator& comm = *options.communicator;
+    std::size_t batches = 0;
+    work.for_each_batch(options.batch_size, [&](const rollout::WorkBatch&) { ++batches; });
+    const std::size_t stride = options.batch_size * static_cast<std::size_t>(T);
+    const auto [lo, hi] = comm.range(batches);
+    std::vector<double> mine((hi - lo) * stride, 0.0), all(batches * stride);
+    std::size_t index = 0;
+    work.for_each_batch(options.batch_size, [&](const rollout::WorkBatch& b) {
+      const std::size_t c = index++;
+      if (c < lo || c >= hi) return;
+      const auto batch = preprocess<S>(viewgrids.select(b.items), mean);
+      Env env(batch);
+      env.reset(b.starts);
+      Rng stream = derived_rng(options.seed, c);
+      episode.run(model, env, policy, stream, ro);
+      for (std::size_t r = 0; r < b.items.size(); ++r)
+        for (int t = 0; t < T; ++t)
+          mine[(c - lo) * stride + r * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)] =
+              static_cast<double>(
+                  episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(r), 0));
+      if (options.progress) options.progress(b.first + b.items.size(), work.size());
+    });
+    comm.all_gather(std::span<const double>(mine), std::span<double>(all), batches);
+    // Batch c holds episodes c * batch_size .. (the last one fewer); padding is never read.
+    for (std::size_t k = 0; k < work.size(); ++k)
+      for (int t = 0; t < T; ++t) {
+        const double e = all[(k / options.batch_size) * stride +
+                             (k % options.batch_size) * static_cast<std::size_t>(T) +
+                             static_cast<std::size_t>(t)];
+        if (!std::isfinite(e))
+          throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
+                                   " on viewgrid " + std::to_string(k / G::views));
+        errors.at(k / G::views, static_cast<int>(k % G::views), t) = e;
+      }
+    return errors;
+  }
   rollout::for_each_environment<A, S>(
       work, viewgrids, mean, options.batch_size, [&](const rollout::WorkBatch& b, Env& env) {
         episode.run(model, env, policy, rng, ro);

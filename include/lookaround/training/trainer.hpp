@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "lookaround/core/communicator.hpp"
 #include "lookaround/core/shuffle.hpp"
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/optim/clip_grad_norm.hpp"
@@ -21,6 +22,7 @@
 #include "lookaround/rollout/episode_work.hpp"
 #include "lookaround/training/actor_critic_loss.hpp"
 #include "lookaround/training/model_state.hpp"
+#include "lookaround/training/piece_steps.hpp"
 #include "lookaround/training/progress.hpp"
 #include "lookaround/training/trainer_hooks.hpp"
 
@@ -37,6 +39,11 @@ struct TrainOptions {
   bool freeze_sense_fuse = true;  ///< phase 2 freezes SENSE and FUSE (ignored when T = 1)
   LossOptions loss;
   std::uint64_t seed = 1;
+  /// 0: each step runs its whole batch in one pass (one process only). k >= 1: each step cuts
+  /// its batch into k equal pieces (the unit a Communicator spreads over processes), each run
+  /// with its own random stream and its own BatchNorm batch statistics; their gradients are
+  /// averaged in piece order. Results then depend on k, never on the number of processes.
+  int micro_batches = 0;
   std::size_t max_val_items = 0;  ///< validate on at most this many viewgrids (0 = all)
   /// Validation episodes per viewgrid: 1 = one seeded start each, k > 1 = k seeded starts, 0 =
   /// every allowed start view (the evaluator's protocol at N*M times the cost). With one start,
@@ -89,6 +96,11 @@ class Trainer {
     if (o_.episode_length < 1) throw std::invalid_argument("Trainer: episode_length must be >= 1");
     if (o_.batch_size < 2)
       throw std::invalid_argument("Trainer: batch_size must be >= 2 (BatchNorm)");
+    if (o_.micro_batches < 0 || (o_.micro_batches > 0 && (o_.batch_size % o_.micro_batches != 0 ||
+                                                          o_.batch_size / o_.micro_batches < 2)))
+      throw std::invalid_argument("Trainer: micro_batches (" + std::to_string(o_.micro_batches) +
+                                  ") must divide batch_size (" + std::to_string(o_.batch_size) +
+                                  ") into pieces of at least 2 (BatchNorm)");
     if (o_.val_starts < 0)
       throw std::invalid_argument("Trainer: val_starts must be >= 0 (0 = every start view), got " +
                                   std::to_string(o_.val_starts));
@@ -116,6 +128,15 @@ class Trainer {
   const std::vector<EpochRecord>& history() const { return history_; }
   int epochs_done() const { return epochs_done_; }
   double best_val_error() const { return best_val_; }
+  /// Spreads the steps' pieces (options.micro_batches) and validation over the communicator's
+  /// processes; only its rank 0 writes files. It must outlive the trainer.
+  void set_communicator(Communicator& comm) {
+    if (comm.size() > 1 && o_.micro_batches == 0)
+      throw std::invalid_argument("Trainer: training over " + std::to_string(comm.size()) +
+                                  " processes needs options.micro_batches >= 1 (pieces per batch)");
+    comm_ = &comm;
+  }
+  Communicator& communicator() const { return *comm_; }
   /// The per-channel mean inputs are centred with (fit() sets it from the training split).
   void set_mean(const std::array<double, G::channels>& mean) { mean_ = mean; }
 
@@ -124,10 +145,12 @@ class Trainer {
     if (data.train.size() < static_cast<std::size_t>(o_.batch_size))
       throw std::invalid_argument("Trainer: the training split has fewer viewgrids than a batch");
     mean_ = data.mean();
+    // Every rank starts from rank 0's parameters, whatever its own initialisation.
+    if (comm_->size() > 1) broadcast_state();
     if (o_.memory_forget_bias && o_.episode_length > 1 && epochs_done_ == 0 && iterations_ == 0)
       model_.reset_memory(*o_.memory_forget_bias, rng_);
     const long batches = static_cast<long>(data.train.size()) / o_.batch_size;
-    Progress progress(o_.label, batches * (o_.epochs - epochs_done_), o_.progress);
+    Progress progress(o_.label, batches * (o_.epochs - epochs_done_), o_.progress && comm_->root());
     long done = 0;
     for (int epoch = epochs_done_; epoch < o_.epochs; ++epoch) {
       const double t0 = progress.seconds();
@@ -160,6 +183,7 @@ class Trainer {
   /// One optimisation step on the given training items; returns the loss terms.
   LossStats iteration(const DatasetSplit<G>& split, const std::vector<std::size_t>& items,
                       int epoch) {
+    if (o_.micro_batches > 0) return pieces_.iteration(*this, split, items, epoch);
     batch_ = preprocess<S>(split.viewgrids.select(items), mean_);
     Env env(batch_);
     reset(env, rng_);
@@ -182,23 +206,14 @@ class Trainer {
   /// Mean final error (with seen views pasted in) over the split, from seeded start views (or
   /// every allowed one, options.val_starts = 0), with the model in evaluation mode.
   double validate(const DatasetSplit<G>& split) {
+    if (o_.micro_batches > 0) return pieces_.validate(*this, split);
     model_.set_training(false);
     Rng vrng(o_.seed ^ 0x76616c6964ULL);
     Explore eval = explore_;
     if constexpr (requires { eval.greedy; }) eval.greedy = o_.greedy_validation;
     const std::size_t n =
         o_.max_val_items ? std::min(o_.max_val_items, split.size()) : split.size();
-    // Every allowed start view, or val_starts passes of seeded ones (nullopt: draw them).
-    std::vector<std::optional<GridPosition>> passes;
-    if (o_.val_starts == 0) {
-      for (int e = 0; e < G::elevations; ++e)
-        if (o_.start_elevations.empty() ||
-            std::find(o_.start_elevations.begin(), o_.start_elevations.end(), e) !=
-                o_.start_elevations.end())
-          for (int a = 0; a < G::azimuths; ++a) passes.push_back(GridPosition{e, a});
-    } else {
-      passes.assign(static_cast<std::size_t>(o_.val_starts), std::nullopt);
-    }
+    std::vector<std::optional<GridPosition>> passes = validation_passes();
     const std::size_t npasses = passes.size();
     rollout::RolloutOptions ro;
     ro.glimpses = o_.episode_length;
@@ -265,7 +280,7 @@ class Trainer {
     env.reset(starts);
   }
   void write_outputs(const EpochRecord& r, bool best) {
-    if (o_.run_dir.empty()) return;
+    if (o_.run_dir.empty() || !comm_->root()) return;
     std::filesystem::create_directories(o_.run_dir);
     const auto csv = o_.run_dir / (o_.label + ".csv");
     const bool fresh = !std::filesystem::exists(csv);
@@ -278,8 +293,35 @@ class Trainer {
     if (best) save_checkpoint(best_checkpoint(), ck);
   }
 
+  friend class PieceSteps<Trainer>;
+  using Scalar = S;
+  using Geometry = G;
+  static constexpr bool exploration_learned = Explore::learned;
+  // Every allowed start view, or val_starts passes of seeded ones (nullopt: draw them).
+  std::vector<std::optional<GridPosition>> validation_passes() const {
+    std::vector<std::optional<GridPosition>> passes;
+    if (o_.val_starts == 0) {
+      for (int e = 0; e < G::elevations; ++e)
+        if (o_.start_elevations.empty() ||
+            std::find(o_.start_elevations.begin(), o_.start_elevations.end(), e) !=
+                o_.start_elevations.end())
+          for (int a = 0; a < G::azimuths; ++a) passes.push_back(GridPosition{e, a});
+    } else {
+      passes.assign(static_cast<std::size_t>(o_.val_starts), std::nullopt);
+    }
+    return passes;
+  }
+  void broadcast_state() {
+    for (auto* p : model_.parameters())
+      comm_->broadcast(std::span<S>(p->value.data(), static_cast<std::size_t>(p->value.size())));
+    for (auto* b : model_.buffers())
+      comm_->broadcast(std::span<S>(b->value.data(), static_cast<std::size_t>(b->value.size())));
+  }
+
   Model& model_;
   TrainOptions o_;
+  Communicator* comm_ = &local_communicator();
+  PieceSteps<Trainer> pieces_;
   Explore explore_;
   Reward reward_;
   Imitate imitate_;
