@@ -128,8 +128,7 @@ class MpiCommunicator final : public Communicator {
   void broadcast(std::span<double> values) override { bcast(values); }
   void broadcast(std::span<std::uint64_t> values) override { bcast(values); }
 
-  /// Waits for every rank.
-  void barrier() { detail::check(MPI_Barrier(comm_), "MPI_Barrier"); }
+  void barrier() override { detail::check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
  private:
   template <class T>

@@ -45,6 +45,8 @@ class Communicator {
   virtual void broadcast(std::span<float> values) = 0;
   virtual void broadcast(std::span<double> values) = 0;
   virtual void broadcast(std::span<std::uint64_t> values) = 0;
+  /// Returns once every process has called it (e.g. after rank 0 wrote a file the others read).
+  virtual void barrier() = 0;
 
   /// The pieces [first, second) this process computes: piece counts differ by at most one.
   std::pair<std::size_t, std::size_t> range(std::size_t pieces) const {
@@ -90,6 +92,7 @@ class LocalCommunicator final : public Communicator {
   void broadcast(std::span<float>) override {}
   void broadcast(std::span<double>) override {}
   void broadcast(std::span<std::uint64_t>) override {}
+  void barrier() override {}
 
  private:
   template <class T>

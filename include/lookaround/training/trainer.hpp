@@ -178,6 +178,8 @@ class Trainer {
       if (best) best_val_ = rec.val_error, best_epoch_ = epochs_done_;
       write_outputs(rec, best);
     }
+    // Rank 0's checkpoints are on disk before any rank goes on to read them.
+    if (comm_->size() > 1) comm_->barrier();
   }
 
   /// One optimisation step on the given training items; returns the loss terms.
