@@ -15,6 +15,10 @@
 #ifdef LOOKAROUND_HAVE_HDF5
 #include <lookaround/adapters/hdf5.hpp>
 #endif
+#ifdef LOOKAROUND_HAVE_MPI
+#include <lookaround/adapters/mpi.hpp>
+#include <lookaround/core/fingerprint.hpp>
+#endif
 
 namespace lookaround::examples {
 
@@ -70,6 +74,11 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
                 const std::function<ExampleData<G>(std::size_t, std::size_t, std::size_t,
                                                    std::uint64_t)>& make_data) {
   const std::string program = "lookaround_" + name;
+#ifdef LOOKAROUND_HAVE_MPI
+  // Under mpirun -np K every rank runs this; one process without mpirun is a world of one.
+  mpi::MpiSession mpi_session(argc, argv);
+  mpi::MpiCommunicator world;
+#endif
   CLI::App app(summary, program);
   std::map<std::string, std::string> v;  // every valued flag, as text
   const auto opt = [&](const std::string& flag, std::string fallback, const std::string& help) {
@@ -136,6 +145,9 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   opt("forget-bias", tr.memory_forget_bias ? num(*tr.memory_forget_bias) : "off",
       "forget-gate bias the LSTM's re-drawn memory starts phase 2 with, or off (published)");
   opt("threads", "2", "worker threads");
+  opt("micro-batches", "0",
+      "pieces each training batch is cut into, each with its own BatchNorm statistics (0: the "
+      "whole batch at once); needed under mpirun -np K > 1, and results then do not depend on K");
   sw("quiet", "no progress output");
   try {
     app.parse(argc, argv);
@@ -196,6 +208,19 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.transfer = on["quick"] ? experiment::TransferSettings::quick() : s.transfer;
     s.transfer.run = !on["no-transfer"];
     set_thread_count(static_cast<int>(integer("threads", v["threads"])));
+    t.micro_batches = integer_in("micro-batches", v["micro-batches"], 0, t.batch_size);
+    if (t.micro_batches > 0 &&
+        (t.batch_size % t.micro_batches || t.batch_size / t.micro_batches < 2))
+      throw std::invalid_argument("--micro-batches " + v["micro-batches"] +
+                                  " must divide the batch of " + std::to_string(t.batch_size) +
+                                  " into pieces of at least 2");
+#ifdef LOOKAROUND_HAVE_MPI
+    if (world.size() > 1 && t.micro_batches == 0)
+      throw std::invalid_argument("running on " + std::to_string(world.size()) +
+                                  " ranks needs --micro-batches (e.g. 4 for a batch of " +
+                                  std::to_string(t.batch_size) + ")");
+    if (!world.root()) t.progress = false;
+#endif
 
     const std::size_t train = sized("train", z.train), test = sized("test", z.test);
     ExampleData<G> data;
@@ -223,11 +248,36 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       throw std::runtime_error("the training split has " + std::to_string(data.train.train.size()) +
                                " viewgrids, fewer than a batch of " + std::to_string(t.batch_size));
     if (data.test.empty()) throw std::runtime_error("there are no test viewgrids");
-    std::fprintf(stderr, "%s: %zu train / %zu val viewgrids, testing on %zu (%s); data in %.1f s\n",
-                 name.c_str(), data.train.train.size(), data.train.val.size(), data.test.size(),
-                 data.test_description.c_str(), data_seconds);
+#ifdef LOOKAROUND_HAVE_MPI
+    // Every rank must run the same build on the same geometry and data: checked before work.
+    Fingerprint build, geometry, dataset;
+    const std::string compiled = std::string(__VERSION__) + __DATE__ + __TIME__;
+    build.bytes(compiled.data(), compiled.size());
+    for (int x : {G::elevations, G::azimuths, G::height, G::width, G::channels})
+      geometry.u64(static_cast<std::uint64_t>(x));
+    for (const auto* b : {&data.train.train.viewgrids, &data.train.val.viewgrids, &data.test})
+      dataset.bytes(b->data(), b->size() * static_cast<std::size_t>(G::grid_size));
+    check_same(world, build.value(), "build");
+    check_same(world, geometry.value(), "geometry");
+    check_same(world, dataset.value(), "dataset");
+    if (world.root())
+      std::fprintf(stderr, "%s: %d rank(s) x %d thread(s)\n", name.c_str(), world.size(),
+                   thread_count());
+#endif
+    bool speaker = true;  // rank 0 alone prints
+#ifdef LOOKAROUND_HAVE_MPI
+    speaker = world.root();
+#endif
+    if (speaker)
+      std::fprintf(stderr,
+                   "%s: %zu train / %zu val viewgrids, testing on %zu (%s); data in %.1f s\n",
+                   name.c_str(), data.train.train.size(), data.train.val.size(), data.test.size(),
+                   data.test_description.c_str(), data_seconds);
 
     experiment::Experiment<G> ex(s);
+#ifdef LOOKAROUND_HAVE_MPI
+    ex.set_communicator(world);
+#endif
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
     // --init-from also takes a safetensors file (e.g. one converted from the published code).
     if (!s.init_from.empty())
@@ -245,11 +295,18 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     std::function<Dataset<G>()> transfer_data;
     if (data.transfer) transfer_data = [&] { return data.transfer(on["quick"]); };
     ex.run(data.train, data.test, transfer_data);
+#ifdef LOOKAROUND_HAVE_MPI
+    if (!world.root()) return 0;
+#endif
     std::printf("\nwall time: data %.0f s", data_seconds);
     for (const auto& [stage, sec] : ex.seconds()) std::printf(", %s %.0f s", stage.c_str(), sec);
     std::printf("\nrun folder: %s\n", s.out.string().c_str());
     return 0;
   } catch (const std::exception& e) {
+#ifdef LOOKAROUND_HAVE_MPI
+    // The other ranks may wait in a collective: end them all, naming this rank.
+    if (world.size() > 1) mpi::MpiSession::abort(world.comm(), program + ": " + e.what());
+#endif
     std::fprintf(stderr, "%s: error: %s\n", program.c_str(), e.what());
     return 1;
   }

@@ -32,3 +32,13 @@ foreach(example sun360 modelnet)
     set_tests_properties(examples.${example}_bad_flags PROPERTIES TIMEOUT 120)
   endif()
 endforeach()
+
+# The scenes example on 2 MPI ranks against 1, and ranks with different data refused at start.
+if(TARGET lookaround_sun360 AND TARGET lookaround::mpi)
+  add_test(NAME examples.sun360_mpi
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>
+                   "-DMPIRUN=${MPIEXEC_EXECUTABLE};--allow-run-as-root;--oversubscribe"
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_mpi
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_mpi.cmake)
+  set_tests_properties(examples.sun360_mpi PROPERTIES LABELS smoke TIMEOUT 900 PROCESSORS 2)
+endif()

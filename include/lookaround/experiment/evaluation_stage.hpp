@@ -27,6 +27,7 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
   eo.episode_length = s.episode_length();
   eo.max_viewgrids = s.max_test_items;
   eo.seed = s.train.seed;
+  eo.communicator = &ex.communicator();  // its batches spread over the processes
   auto one = eo;
   one.episode_length = 1;
   evaluation::Results r;
@@ -51,6 +52,7 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
   if (auto* m = ex.spl_demo_model())
     run(spl_demo, [&] { return evaluation::evaluate(*m, test, mean, learned, eo); });
 
+  if (!ex.communicator().root()) return r;  // rank 0 alone prints and writes
   evaluation::print_table(std::cout, r);
   evaluation::write_json(s.out / "results.json", r);
   evaluation::write_csv(s.out / "results.csv", r);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "lookaround/core/communicator.hpp"
 #include "lookaround/evaluation/convergence_plot.hpp"
 #include "lookaround/experiment/evaluation_stage.hpp"
 #include "lookaround/experiment/methods.hpp"
@@ -41,6 +42,19 @@ class Experiment {
   /// another format's file); settings.init_from sets a native checkpoint's.
   void initialize_with(std::function<void(Model&)> f) { initialize_ = std::move(f); }
 
+  /// Spreads the training steps and the evaluation over the communicator's processes (they all
+  /// run the whole experiment; the rest is computed alike on each). Only its rank 0 writes the
+  /// run folder and prints, so the folder must be one every rank reads (a shared file system).
+  /// settings.train.micro_batches must be set when there is more than one process.
+  void set_communicator(Communicator& comm) {
+    if (comm.size() > 1 && s_.train.micro_batches == 0)
+      throw std::invalid_argument("Experiment: " + std::to_string(comm.size()) +
+                                  " processes need settings.train.micro_batches >= 1");
+    comm_ = &comm;
+    if (!comm.root()) s_.train.progress = false;
+  }
+  Communicator& communicator() const { return *comm_; }
+
   /// Every stage in order, then the evaluation (results.*) and, when settings.transfer.run, the
   /// transfer stage on `transfer_data()` (unset: `data`, whose test split then needs labels).
   evaluation::Results run(const Dataset<G>& data, const ViewgridBatch<G, std::uint8_t>& test,
@@ -53,7 +67,7 @@ class Experiment {
     write_convergence();
     evaluation::Results r;
     seconds_["evaluation"] = timed([&] { r = evaluate_all(test, data.mean()); });
-    if (s_.sidekicks) {
+    if (s_.sidekicks && comm_->root()) {
       std::printf("\nepochs to reach lookaround's final validation error (of %d):",
                   learned_epochs());
       for (const std::string& m : {spl_reward, spl_demo}) {
@@ -84,6 +98,7 @@ class Experiment {
           o.epochs = s_.one_view_epochs;
           o.lr = s_.one_view_lr;
           training::Trainer<G, A, float> t(one_view_, o);
+          t.set_communicator(*comm_);
           t.fit(data);
           rec.checkpoint = t.best_checkpoint().filename().string();
           model::load_weights(one_view_, t.best_checkpoint());
@@ -100,9 +115,12 @@ class Experiment {
       o.epochs = std::min(s_.warmup_epochs, s_.rnd_epochs);
       if (o.epochs > 0) {
         training::Trainer<G, A, float, policies::RandomPolicy> t(rnd_, o);
+        t.set_communicator(*comm_);
         t.fit(data);
-        fs::copy_file(t.last_checkpoint(), s_.out / "branch.ckpt",
-                      fs::copy_options::overwrite_existing);
+        if (comm_->root())
+          fs::copy_file(t.last_checkpoint(), s_.out / "branch.ckpt",
+                        fs::copy_options::overwrite_existing);
+        comm_->barrier();  // the others read it next
         rec.branch_epochs = o.epochs;
         rec.curve = val_curve(t.history());
         branch_epochs_ = o.epochs;
@@ -146,17 +164,25 @@ class Experiment {
     vo.progress = s_.train.progress;
     sidekicks::OneViewTables<G> tables;
     seconds_["one-view tables"] = timed([&] {
-      tables = sidekicks::load_or_compute_one_view_tables(one_view_, s_.out / s_.name, "train",
-                                                          train, data.mean(), vo);
+      // Rank 0 computes and caches them; the others then load the cache.
+      const auto load = [&] {
+        tables = sidekicks::load_or_compute_one_view_tables(one_view_, s_.out / s_.name, "train",
+                                                            train, data.mean(), vo);
+      };
+      if (comm_->root()) load();
+      comm_->barrier();
+      if (!comm_->root()) load();
     });
     const auto scores = sidekicks::view_scores(tables.grid_errors(0, true));
     const auto kept =
         sidekicks::suppress_non_maxima(scores, G::elevations, G::azimuths,
                                        s_.reward_sidekick.neighbourhood, s_.reward_sidekick.keep);
-    write_png(s_.out / "sidekick_reward_map.png",
-              sidekicks::reward_figure<G>(train, 0, scores, kept));
-    write_png(s_.out / "sidekick_coverage.png",
-              sidekicks::coverage_figure<G>(tables.coverage(0, s_.demonstration.normalization)));
+    if (comm_->root()) {
+      write_png(s_.out / "sidekick_reward_map.png",
+                sidekicks::reward_figure<G>(train, 0, scores, kept));
+      write_png(s_.out / "sidekick_coverage.png",
+                sidekicks::coverage_figure<G>(tables.coverage(0, s_.demonstration.normalization)));
+    }
 
     if (s_.train.progress)
       std::fprintf(stderr, "%s: bonus %g per score-1 view, halved every %d phase-2 epoch(s)\n",
@@ -192,7 +218,7 @@ class Experiment {
 
   /// Fig. S3: validation error per epoch of every phase-2 method (convergence.png and .csv).
   void write_convergence() const {
-    if (curves_.empty()) return;
+    if (curves_.empty() || !comm_->root()) return;
     evaluation::write_convergence_plot(s_.out / "convergence.png", curves_);
     std::ofstream csv(s_.out / "convergence.csv");
     csv << "method,epoch,val_error_x1000\n";
@@ -250,10 +276,10 @@ class Experiment {
         std::fprintf(stderr, "%s: resumed from %s\n", name.c_str(),
                      (s_.out / rec->checkpoint).string().c_str());
     } else {
-      fs::remove(done);
+      if (comm_->root()) fs::remove(done);
       rec.emplace();
       rec->seconds = timed([&] { train(*rec); });
-      write_stage_record(done, *rec);
+      if (comm_->root()) write_stage_record(done, *rec);
     }
     seconds_[name] = rec->seconds;
     if (curve) curves_.push_back({name, rec->curve});
@@ -263,7 +289,10 @@ class Experiment {
   /// A fixed-policy stage's options: phase 2's without the policy's own rate and start
   /// elevations. A fresh stage: metrics of an earlier run in the same folder would be appended.
   training::TrainOptions fixed_options(const std::string& label) const {
-    for (const char* ext : {".csv", "_last.ckpt", "_best.ckpt"}) fs::remove(s_.out / (label + ext));
+    if (comm_->root())
+      for (const char* ext : {".csv", "_last.ckpt", "_best.ckpt"})
+        fs::remove(s_.out / (label + ext));
+    comm_->barrier();  // no rank reads a stale one
     training::TrainOptions o = s_.train;
     o.policy_lr = 0;
     o.start_elevations.clear();
@@ -284,6 +313,7 @@ class Experiment {
     model = one_view_;
     o.epochs = s_.rnd_epochs;
     training::Trainer<G, A, float, Policy> t(model, o, std::move(policy));
+    t.set_communicator(*comm_);
     if (!branch().empty()) {
       t.resume(branch());
       if (new_best) t.reset_best();
@@ -314,6 +344,7 @@ class Experiment {
       o.greedy_validation = s_.greedy;  // choose the best epoch the way the test acts
       training::Trainer<G, A, float, policies::LearnedPolicy, Reward, Imitate> t(
           model, o, {}, std::move(reward), std::move(imitate));
+      t.set_communicator(*comm_);
       if (!branch().empty()) {
         t.resume(branch());
         t.reset_best();
@@ -347,6 +378,7 @@ class Experiment {
   std::vector<evaluation::Curve> curves_;
   std::map<std::string, double> seconds_;
   std::function<void(Model&)> initialize_;
+  Communicator* comm_ = &local_communicator();
 };
 
 }  // namespace lookaround::experiment

@@ -206,6 +206,8 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
                                     "th start view, rotating over the viewgrids")
      << ".\n\n"
      << transfer_markdown(columns, rows);
+  // Every process computed the same rows (not sharded); rank 0 alone prints and writes them.
+  if (!ex.communicator().root()) return rows;
   std::cout << '\n' << md.str();
   std::ofstream(s.out / "transfer.md") << md.str();
   std::ofstream json(s.out / "transfer.json");
