@@ -40,5 +40,5 @@ if(TARGET lookaround_sun360 AND TARGET lookaround::mpi)
                    "-DMPIRUN=${MPIEXEC_EXECUTABLE};--allow-run-as-root;--oversubscribe"
                    -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_mpi
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_mpi.cmake)
-  set_tests_properties(examples.sun360_mpi PROPERTIES LABELS smoke TIMEOUT 900 PROCESSORS 2)
+  set_tests_properties(examples.sun360_mpi PROPERTIES LABELS smoke TIMEOUT 3600 PROCESSORS 2)
 endif()

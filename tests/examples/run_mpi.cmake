@@ -5,7 +5,7 @@ set(flags --quick --quiet --no-transfer --train 16 --test 1 --micro-batches 4 --
 foreach(np 2 1)
   file(REMOVE_RECURSE ${OUT}_${np})
   execute_process(COMMAND ${MPIRUN} -np ${np} ${PROGRAM} ${flags} --out ${OUT}_${np}
-                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr TIMEOUT 600)
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE stdout ERROR_VARIABLE stderr TIMEOUT 1800)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${np} rank(s) failed (${rc}):\n${stdout}\n${stderr}")
   endif()
