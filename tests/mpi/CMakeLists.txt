@@ -28,3 +28,10 @@ add_test(NAME mpi.kill
                  -DTEST=$<TARGET_FILE:test_mpi> -DDIR=${CMAKE_CURRENT_BINARY_DIR}/kill_run
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/run_kill.cmake)
 set_tests_properties(mpi.kill PROPERTIES TIMEOUT 300 PROCESSORS 2)
+if(LOOKAROUND_SANITIZE)
+  # OpenMPI leaves ~120 kB of its start-up allocations unfreed (every leak stack ends in libmpi,
+  # open-pal or their plugins, none in ours), so LeakSanitizer is off here; ASan's other checks
+  # and UBSan stay on, and the same library code runs with leak checks in test_training.
+  set_tests_properties(mpi.training mpi.evaluation mpi.kill PROPERTIES ENVIRONMENT
+                       "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
+endif()
