@@ -81,6 +81,10 @@ namespace detail {
 inline std::string number(double v, const char* format = "%.2f") {
   return format_number(v, format);
 }
+// A standard error for the table: blank when unknown.
+inline std::string sem(double v) {
+  return std::isfinite(v) ? number(v) : std::string();
+}
 inline std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string out = "\"";
@@ -103,12 +107,13 @@ inline void write_text(const std::filesystem::path& path, const std::string& tex
 }
 }  // namespace detail
 
-/// The markdown table: method, average, adversarial (x 1000), % better than `baseline` on the
-/// average (blank for the baseline itself or without one), and the per-glimpse errors.
+/// The markdown table: method, average and adversarial (x 1000) each with its standard error
+/// over viewgrids (the ± columns), % better than `baseline` on the average (blank for the
+/// baseline itself or without one), and the per-glimpse errors.
 inline std::string markdown_table(const Results& r, const std::string& baseline = "one-view") {
   std::ostringstream out;
-  out << "| method | average | adversarial | % better than " << baseline
-      << " (average) | per-t |\n|---|---:|---:|---:|---|\n";
+  out << "| method | average | ± | adversarial | ± | % better than " << baseline
+      << " (average) | per-t |\n|---|---:|---:|---:|---:|---:|---|\n";
   for (const std::string& name : r.names()) {
     const MethodResult& m = r.at(name);
     std::string per_t;
@@ -116,8 +121,9 @@ inline std::string markdown_table(const Results& r, const std::string& baseline 
       if (!per_t.empty()) per_t += ' ';
       per_t += detail::number(v);
     }
-    out << "| " << name << " | " << detail::number(m.average) << " | "
-        << detail::number(m.adversarial) << " | "
+    out << "| " << name << " | " << detail::number(m.average) << " | " << detail::sem(m.average_sem)
+        << " | " << detail::number(m.adversarial) << " | " << detail::sem(m.adversarial_sem)
+        << " | "
         << (name == baseline ? std::string() : detail::improvement(r, name, baseline, "%.1f"))
         << " | " << per_t << " |\n";
   }
@@ -129,39 +135,53 @@ inline void print_table(std::ostream& out, const Results& r,
   out << markdown_table(r, baseline);
 }
 
-/// {"methods": {"<name>": {"average": ..., "adversarial": ..., "per_t": [...]}, ...}}
+/// {"methods": {"<name>": {"average": ..., "average_sem": ..., "adversarial": ...,
+/// "adversarial_sem": ..., "per_t": [...], "per_t_sem": [...]}, ...}}; a standard error is null
+/// where unknown.
 inline std::string to_json(const Results& r) {
+  const auto list = [](const std::vector<double>& x) {
+    std::string out = "[";
+    for (std::size_t t = 0; t < x.size(); ++t) out += (t ? ", " : "") + json_number(x[t]);
+    return out + "]";
+  };
   std::string out = "{\n  \"methods\": {";
   for (std::size_t k = 0; k < r.names().size(); ++k) {
     const MethodResult& m = r.at(r.names()[k]);
     out += k ? ",\n" : "\n";
     out += "    " + json_string(r.names()[k]) + ": {\"average\": " + json_number(m.average) +
-           ", \"adversarial\": " + json_number(m.adversarial) + ", \"per_t\": [";
-    for (std::size_t t = 0; t < m.per_t.size(); ++t) {
-      if (t) out += ", ";
-      out += json_number(m.per_t[t]);
-    }
-    out += "]}";
+           ", \"average_sem\": " + json_number(m.average_sem) +
+           ", \"adversarial\": " + json_number(m.adversarial) +
+           ", \"adversarial_sem\": " + json_number(m.adversarial_sem) +
+           ", \"per_t\": " + list(m.per_t) + ", \"per_t_sem\": " + list(m.per_t_sem) + "}";
   }
   out += r.size() ? "\n  }\n}\n" : "}\n}\n";
   return out;
 }
 
-/// method,average,adversarial,improvement_percent,error_t1,...,error_tT (blank where a method
-/// has fewer glimpses or there is no baseline).
+/// method,average,average_sem,adversarial,adversarial_sem,improvement_percent,error_t1,...,
+/// error_tT,sem_t1,...,sem_tT (blank where a method has fewer glimpses, there is no baseline or
+/// a standard error is unknown).
 inline std::string to_csv(const Results& r, const std::string& baseline = "one-view") {
-  std::string out = "method,average,adversarial,improvement_percent";
+  std::string out = "method,average,average_sem,adversarial,adversarial_sem,improvement_percent";
   const std::size_t T = r.max_glimpses();
   for (std::size_t t = 1; t <= T; ++t) out += ",error_t" + std::to_string(t);
+  for (std::size_t t = 1; t <= T; ++t) out += ",sem_t" + std::to_string(t);
   out += '\n';
+  const auto field = [](double v) {
+    return std::isfinite(v) ? detail::number(v, "%.6g") : std::string();
+  };
+  const auto fields = [&](const std::vector<double>& x) {
+    std::string f;
+    for (std::size_t t = 0; t < T; ++t) f += ',' + (t < x.size() ? field(x[t]) : std::string());
+    return f;
+  };
   for (const std::string& name : r.names()) {
     const MethodResult& m = r.at(name);
     out += detail::csv_field(name) + ',' + detail::number(m.average, "%.6g") + ',' +
-           detail::number(m.adversarial, "%.6g") + ',' +
-           (name == baseline ? std::string() : detail::improvement(r, name, baseline, "%.6g"));
-    for (std::size_t t = 0; t < T; ++t)
-      out += ',' + (t < m.per_t.size() ? detail::number(m.per_t[t], "%.6g") : std::string());
-    out += '\n';
+           field(m.average_sem) + ',' + detail::number(m.adversarial, "%.6g") + ',' +
+           field(m.adversarial_sem) + ',' +
+           (name == baseline ? std::string() : detail::improvement(r, name, baseline, "%.6g")) +
+           fields(m.per_t) + fields(m.per_t_sem) + '\n';
   }
   return out;
 }
