@@ -46,12 +46,13 @@ inline long integer(const std::string& flag, const std::string& v) {
   return x;
 }
 inline int integer_in(const std::string& flag, const std::string& v, int lo, int hi,
-                      const std::string& hi_name = "") {
+                      const std::string& hi_name = "", const std::string& lo_name = "") {
   const long x = integer(flag, v);
   if (x < lo || x > hi)
-    throw std::invalid_argument("--" + flag + " must lie in " + std::to_string(lo) + " to " +
-                                (hi_name.empty() ? "" : hi_name + " = ") + std::to_string(hi) +
-                                ", got " + v);
+    throw std::invalid_argument("--" + flag + " must lie in " +
+                                (lo_name.empty() ? "" : lo_name + " = ") + std::to_string(lo) +
+                                " to " + (hi_name.empty() ? "" : hi_name + " = ") +
+                                std::to_string(hi) + ", got " + v);
   return static_cast<int>(x);
 }
 inline double real(const std::string& flag, const std::string& v, bool finite_nonneg = false) {
@@ -93,6 +94,15 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   opt("init-from", "",
       "checkpoint or safetensors file the one-view model starts from instead of a random draw");
   opt("seed", "1", "random seed of data, initialisation and training");
+  opt("glimpses", std::to_string(tr.episode_length),
+      "T, the glimpse budget the methods train for, 2 to 64 (published --T); the sidekicks' "
+      "schedules and the transfer tasks follow it");
+  opt("eval-glimpses", "",
+      "glimpses of a test episode, T to 64 (default T; published eval.py --T): the "
+      "error-vs-glimpse table and plot run past the trained budget (Fig. S4)");
+  opt("eval-starts", "every",
+      "start views of each test viewgrid (published --start_view): every (ours), avg (every "
+      "second elevation and azimuth, 2), random (0), centre (1), adversarial (3: every view)");
   opt("train", "", "training viewgrids (procedural data)" + both(full.train, quick.train));
   opt("test", "", "test viewgrids" + both(full.test, quick.test));
   opt("one-view-epochs", "",
@@ -122,8 +132,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       "every 100-500 of its ~1000 epochs, so the default never halves in a short run)");
   opt("demo-start", "",
       "lookaround+spl-demo: t_sup (steps the demonstration leads) in its first epoch, 0 to T - 1 "
-      "(default T - 1 = " +
-          std::to_string(tr.episode_length - 1) + ", published)");
+      "(default T - 1, published)");
   opt("demo-drop-every", "",
       "lookaround+spl-demo: epochs per drop of t_sup by one (default: often enough to reach 0 "
       "within the run)");
@@ -158,6 +167,11 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       throw std::invalid_argument("--init-from: no file " + v["init-from"]);
     t.seed = static_cast<std::uint64_t>(integer("seed", v["seed"]));
     t.batch_size = z.batch;
+    t.episode_length = integer_in("glimpses", v["glimpses"], 2, 64);  // 64: no typo runs for days
+    if (given("eval-glimpses"))
+      s.eval_glimpses =
+          integer_in("eval-glimpses", v["eval-glimpses"], t.episode_length, 64, "", "T");
+    s.eval_starts = evaluation::parse_start_views(v["eval-starts"], "--eval-starts");
     s.one_view_epochs = sized("one-view-epochs", z.one_view_epochs);
     s.rnd_epochs = sized("rnd-epochs", z.rnd_epochs);
     s.lookaround_epochs = sized("lookaround-epochs", z.lookaround_epochs);

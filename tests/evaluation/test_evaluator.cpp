@@ -9,6 +9,7 @@
 #include <lookaround/policies/peek_saliency_policy.hpp>
 #include <lookaround/policies/random_policy.hpp>
 #include <map>
+#include <set>
 #include <utility>
 
 using namespace lookaround;
@@ -139,4 +140,76 @@ TEST_CASE("one-view is the first glimpse of any policy, adversarial >= average",
   CHECK_THROWS_WITH(
       evaluation::evaluate(m, ViewgridBatch<G, std::uint8_t>(), mean, policies::RandomPolicy{}),
       Catch::Contains("no viewgrids"));
+}
+
+TEST_CASE("start views: avg is the published even grid of N*M/4 starts", "[evaluation]") {
+  using evaluation::StartViews;
+  const auto even_grid = [](const auto& list, int views) {
+    std::set<std::pair<int, int>> distinct;
+    for (const auto& s : list) {
+      REQUIRE(s);
+      CHECK(s->elevation % 2 == 0);
+      CHECK(s->azimuth % 2 == 0);
+      distinct.insert({s->elevation, s->azimuth});
+    }
+    CHECK(distinct.size() == list.size());
+    CHECK(static_cast<int>(list.size()) * 4 == views);
+  };
+  even_grid(evaluation::start_view_list<sun360>(StartViews::avg), sun360::views);      // 8
+  even_grid(evaluation::start_view_list<modelnet>(StartViews::avg), modelnet::views);  // 15
+  CHECK(evaluation::start_view_list<sun360>(StartViews::every).size() == sun360::views);
+  CHECK(evaluation::start_view_list<sun360>(StartViews::adversarial).size() == sun360::views);
+  const auto centre = evaluation::start_view_list<sun360>(StartViews::centre);
+  REQUIRE(centre.size() == 1);
+  CHECK(centre[0]->elevation == 2);  // published (N // 2, M // 2 - 1)
+  CHECK(centre[0]->azimuth == 3);
+  const auto random = evaluation::start_view_list<sun360>(StartViews::random);
+  REQUIRE(random.size() == 1);
+  CHECK_FALSE(random[0]);
+  for (const auto& [value, name] : evaluation::start_views_names())
+    CHECK(evaluation::parse_start_views(name) == value);
+  CHECK_THROWS_WITH(
+      evaluation::parse_start_views("half", "--eval-starts"),
+      Catch::Contains("--eval-starts must be one of every, avg") && Catch::Contains("got 'half'"));
+}
+
+TEST_CASE("the evaluator runs exactly the chosen start views", "[evaluation]") {
+  using evaluation::StartViews;
+  Model m = untrained();
+  const auto data = grids(3);
+  evaluation::EvaluationOptions o;
+  o.episode_length = 2;
+  o.batch_size = 2;
+  const auto starts_of = [&](StartViews s) {
+    std::map<std::pair<int, int>, int> seen;
+    o.starts = s;
+    const auto e = evaluation::evaluate_errors(m, data, mean, Spy{&seen}, o);
+    CHECK(e.viewgrids == 3);
+    CHECK(static_cast<std::size_t>(e.starts) * 3 == seen.size());
+    for (const auto& [key, count] : seen) CHECK(count == 1);
+    return seen;
+  };
+  // 2 x 3 views: avg is elevation 0, azimuths 0 and 2; centre (1, 0).
+  std::map<std::pair<int, int>, int> want;
+  for (int i = 0; i < 3; ++i) want[{i, 0}] = want[{i, 2}] = 1;
+  CHECK(starts_of(StartViews::avg) == want);
+  want.clear();
+  for (int i = 0; i < 3; ++i) want[{i, G::view_index(1, 0)}] = 1;
+  CHECK(starts_of(StartViews::centre) == want);
+  CHECK(starts_of(StartViews::adversarial).size() == 3 * G::views);
+  const auto drawn = starts_of(StartViews::random);
+  CHECK(drawn.size() == 3);
+  CHECK(starts_of(StartViews::random) == drawn);  // seeded
+  // Without motion the error depends on the start view alone: each avg slot's error is the
+  // every-start error of its view.
+  o.episode_length = 1;
+  o.starts = StartViews::every;
+  const auto every = evaluation::evaluate_errors(m, data, mean, policies::RandomPolicy{}, o);
+  o.starts = StartViews::avg;
+  const auto avg = evaluation::evaluate_errors(m, data, mean, policies::RandomPolicy{}, o);
+  REQUIRE(avg.starts == 2);
+  for (std::size_t v = 0; v < 3; ++v) {
+    CHECK(avg.at(v, 0, 0) == Approx(every.at(v, G::view_index(0, 0), 0)));
+    CHECK(avg.at(v, 1, 0) == Approx(every.at(v, G::view_index(0, 2), 0)));
+  }
 }

@@ -12,6 +12,10 @@ set(cases
     "--val-starts|-2|--val-starts must be >= 0"
     "--forget-bias|inf|--forget-bias must be a finite number or off"
     "--reward|best|--reward must be final or reduction, got 'best'"
+    "--glimpses|1|--glimpses must lie in 2 to 64, got 1"
+    "--glimpses|65|--glimpses must lie in 2 to 64"
+    "--eval-glimpses|3|--eval-glimpses must lie in T = 4 to 64, got 3"
+    "--eval-starts|half|--eval-starts must be one of every, avg, random, centre, adversarial"
     "--no-such-flag|1|no-such-flag")
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" parts "${case}")
@@ -31,10 +35,17 @@ foreach(case IN LISTS cases)
     message(FATAL_ERROR "${flag} ${value}: the run folder was created")
   endif()
 endforeach()
-# --help names every sidekick setting.
+# --help names every sidekick setting and switch, the switches with their published names.
 execute_process(COMMAND ${PROGRAM} --help RESULT_VARIABLE rc OUTPUT_VARIABLE help)
-foreach(flag reward-bonus reward-decay-every demo-start demo-drop-every)
+foreach(flag reward-bonus reward-decay-every demo-start demo-drop-every glimpses eval-glimpses
+             eval-starts)
   if(NOT rc EQUAL 0 OR NOT help MATCHES "--${flag} ")
     message(FATAL_ERROR "--help (exit ${rc}) does not list --${flag}:\n${help}")
+  endif()
+endforeach()
+foreach(published "published --T" "published eval.py --T" "published --start_view")
+  string(FIND "${help}" "${published}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "--help does not name '${published}':\n${help}")
   endif()
 endforeach()

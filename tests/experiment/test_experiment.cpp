@@ -2,6 +2,7 @@
 // geometry writes its run folder and, resumed, loads every stage instead of training it and gives
 // the same table.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <lookaround/experiment/experiment.hpp>
@@ -94,5 +95,51 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
   CHECK(slurp(dir / "results.json") == first_json);
   CHECK(slurp(dir / "convergence.csv") == first_curves);
   CHECK(again.seconds().at("lookaround") == first_seconds.at("lookaround"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg start views") {
+  const auto dir = std::filesystem::temp_directory_path() / "lookaround_budget_experiment";
+  std::filesystem::remove_all(dir);
+  Dataset<XG> data;
+  data.train = tiny_split(8, 1);
+  data.val = tiny_split(4, 2);
+  const auto test = tiny_split(3, 3).viewgrids;
+  experiment::ExperimentSettings s;
+  s.name = "budget";
+  s.out = dir;
+  s.train.episode_length = 3;
+  s.train.batch_size = 4;
+  s.train.val_starts = 1;
+  s.train.progress = false;
+  s.one_view_epochs = 1;
+  s.rnd_epochs = 1;
+  s.lookaround_epochs = 1;
+  s.warmup_epochs = 0;
+  s.episode_pictures = 1;
+  s.sidekicks = false;
+  s.transfer.run = false;
+  s.eval_starts = evaluation::StartViews::avg;
+  // A test budget below the trained one, or a one-glimpse "experiment", is refused at once.
+  s.eval_glimpses = 2;
+  CHECK_THROWS_WITH(experiment::Experiment<XG>(s), Catch::Contains("eval_glimpses must be"));
+  auto one = s;
+  one.train.episode_length = 1;
+  CHECK_THROWS_WITH(experiment::Experiment<XG>(one), Catch::Contains("must be >= 2, got 1"));
+  CHECK_FALSE(std::filesystem::exists(dir));
+  s.eval_glimpses = 5;
+  experiment::Experiment<XG> ex(s);
+  CHECK(ex.demonstration_schedule().episode_length == 3);
+  const auto r = ex.run(data, test);
+  CHECK(r.at("one-view").per_t.size() == 1);
+  for (const char* m : {"rnd-actions", "large-action", "lookaround"}) {
+    INFO(m);
+    REQUIRE(r.at(m).per_t.size() == 5);
+    REQUIRE(r.at(m).per_t_sem.size() == 5);
+    CHECK(std::isfinite(r.at(m).average_sem));  // 3 test viewgrids
+  }
+  const std::string json = slurp(dir / "results.json");
+  CHECK(json.find("\"lookaround\": {") != std::string::npos);
+  CHECK(json.find("\"average_sem\": ") != std::string::npos);
   std::filesystem::remove_all(dir);
 }

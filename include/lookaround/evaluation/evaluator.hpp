@@ -1,6 +1,7 @@
 // The paper's evaluation protocol: every viewgrid of a split explored from every one of its N*M
-// start views by one model and any exploration policy, with seen views pasted into each
-// prediction; the error after every glimpse, summarised as average / adversarial / per-glimpse.
+// start views (or another StartViews choice) by one model and any exploration policy, with seen
+// views pasted into each prediction; the error after every glimpse, summarised as average /
+// adversarial / per-glimpse.
 #pragma once
 
 #include <array>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "lookaround/evaluation/episode_errors.hpp"
+#include "lookaround/evaluation/start_views.hpp"
 #include "lookaround/policies/random_policy.hpp"
 #include "lookaround/rollout/episode_work.hpp"
 #include "lookaround/rollout/rollout.hpp"
@@ -29,15 +31,19 @@ struct EvaluationOptions {
   std::size_t max_viewgrids = 0;
   /// Paste seen views into the predictions ("memorize views", as published).
   bool memorize = true;
-  /// Seeds the draws of sampling policies (the learned one unless greedy, random motion).
+  /// Seeds the draws of sampling policies (the learned one unless greedy, random motion) and of
+  /// random start views.
   std::uint64_t seed = 1;
+  /// The start views of each viewgrid (every: all N*M, the paper's protocol).
+  StartViews starts = StartViews::every;
   /// Called after every batch with (episodes done, episodes in all), e.g. for a progress bar.
   std::function<void(std::size_t, std::size_t)> progress;
 };
 
-/// Every episode's error after each glimpse: viewgrid v of `viewgrids` from start s = e * M + a,
-/// with `mean` the per-channel mean the model's inputs are centred with. Leaves the model in
-/// evaluation mode. Any policies::ExplorationPolicy plugs in.
+/// Every episode's error after each glimpse: viewgrid v of `viewgrids` from start slot s of
+/// options.starts (every: view s = e * M + a; otherwise start_view_list's s-th), with `mean` the
+/// per-channel mean the model's inputs are centred with. Leaves the model in evaluation mode. Any
+/// policies::ExplorationPolicy plugs in.
 template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
 EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
                               const ViewgridBatch<G, std::uint8_t>& viewgrids,
@@ -57,26 +63,28 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
       options.max_viewgrids ? std::min(options.max_viewgrids, viewgrids.size()) : viewgrids.size();
   if (n == 0) throw std::invalid_argument("evaluate: no viewgrids to evaluate");
   const int T = options.episode_length;
-  EpisodeErrors errors(n, G::views, T);
+  const auto work = start_view_work<G>(options.starts, n);
+  const auto per = static_cast<int>(work.starts_per_viewgrid());
+  EpisodeErrors errors(n, per, T);
   model.set_training(false);
   Rng rng(options.seed);
   rollout::Rollout<G, A, S> episode;
   rollout::RolloutOptions ro;
   ro.glimpses = T;
   ro.memorize = options.memorize;
-  const auto work = rollout::EpisodeWork<G>::every_start(n);
   rollout::for_each_environment<A, S>(
       work, viewgrids, mean, options.batch_size, [&](const rollout::WorkBatch& b, Env& env) {
+        if (b.drawn()) env.reset(rng);  // random start views
         episode.run(model, env, policy, rng, ro);
         for (std::size_t r = 0; r < b.items.size(); ++r) {
-          const std::size_t k = b.first + r;
+          const auto [v, slot] = start_view_episode(options.starts, b.first + r, n, per);
           for (int t = 0; t < T; ++t) {
             const double e = static_cast<double>(
                 episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(r), 0));
             if (!std::isfinite(e))
               throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
-                                       " on viewgrid " + std::to_string(k / G::views));
-            errors.at(k / G::views, static_cast<int>(k % G::views), t) = e;
+                                       " on viewgrid " + std::to_string(v));
+            errors.at(v, slot, t) = e;
           }
         }
         if (options.progress) options.progress(b.first + b.items.size(), work.size());

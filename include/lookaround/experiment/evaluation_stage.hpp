@@ -1,6 +1,7 @@
 // The experiment's evaluation stage: every method on the test viewgrids from every start view
-// (the paper's table), printed and written to results.json, results.csv, error_vs_glimpse.png and
-// episode_*.png in the run folder.
+// (the paper's table; or settings.eval_starts' start views, for settings.eval_glimpses glimpses),
+// printed and written to results.json, results.csv, error_vs_glimpse.png and episode_*.png in the
+// run folder.
 #pragma once
 
 #include <cstdio>
@@ -24,9 +25,10 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
                                      const std::array<double, G::channels>& mean) {
   const auto& s = ex.settings();
   evaluation::EvaluationOptions eo;
-  eo.episode_length = s.episode_length();
+  eo.episode_length = s.eval_episode_length();
   eo.max_viewgrids = s.max_test_items;
   eo.seed = s.train.seed;
+  eo.starts = s.eval_starts;
   auto one = eo;
   one.episode_length = 1;
   evaluation::Results r;

@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,14 @@ class Experiment {
   using Model = model::LookAroundModel<G, A, float>;
 
   explicit Experiment(ExperimentSettings s) : s_(std::move(s)) {
+    // Checked before any stage trains, not when the evaluation starts.
+    if (s_.episode_length() < 2)
+      throw std::invalid_argument("Experiment: T (train.episode_length) must be >= 2, got " +
+                                  std::to_string(s_.episode_length()));
+    if (s_.eval_glimpses != 0 && s_.eval_glimpses < s_.episode_length())
+      throw std::invalid_argument("Experiment: eval_glimpses must be 0 (= T) or >= T = " +
+                                  std::to_string(s_.episode_length()) + ", got " +
+                                  std::to_string(s_.eval_glimpses));
     fs::create_directories(s_.out);
     if (!s_.init_from.empty())
       initialize_ = [path = s_.init_from](Model& m) { model::load_weights(m, path); };

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "lookaround/evaluation/start_views.hpp"
 #include "lookaround/sidekicks/demonstration_sidekick.hpp"
 #include "lookaround/sidekicks/reward_sidekick.hpp"
 #include "lookaround/training/trainer.hpp"
@@ -69,6 +70,11 @@ struct ExperimentSettings {
   /// the rnd-actions run after them (a random-motion curriculum, computed once).
   int warmup_epochs = 1;
   bool greedy = true;  ///< lookaround acts greedily at test time (and picks its best epoch so)
+  /// Glimpses of a test episode (0: train.episode_length, the trained budget T); more than T
+  /// evaluates past the budget (the paper's Fig. S4). The transfer tasks keep T.
+  int eval_glimpses = 0;
+  /// The start views of each test viewgrid (every: all N*M, the paper's tables).
+  evaluation::StartViews eval_starts = evaluation::StartViews::every;
   std::size_t max_test_items = 0;
   int episode_pictures = 4;
   bool sidekicks = true;  ///< also train lookaround+spl with each sidekick
@@ -88,6 +94,7 @@ struct ExperimentSettings {
   TransferSettings transfer;
 
   int episode_length() const { return train.episode_length; }
+  int eval_episode_length() const { return eval_glimpses > 0 ? eval_glimpses : episode_length(); }
 
   /// The phase-2 options measured best here (each departure from the published value says why).
   static training::TrainOptions paper_phase2() {
