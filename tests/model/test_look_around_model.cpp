@@ -168,3 +168,32 @@ TEST_CASE("bad inputs are refused with a message", "[model]") {
   CHECK_THROWS_WITH(m.step(ok, bad_pro, 0, m.zero_state(2), c),
                     Catch::Contains("proprioception must be (batch, 3)"));
 }
+
+TEST_CASE("actOnElev / actOnTime off: ACT and the critic see a zero in that column", "[model]") {
+  Rng rng(11);
+  const Inputs in = make_inputs(1, 4, rng);
+  // Time enters nothing but ACT and the critic, so with it off the glimpse index cannot matter.
+  const auto outputs = [&](model::ModelOptions o, int t) {
+    TinyModel m(o);
+    Rng init(5);
+    m.reset_parameters(init);
+    m.set_training(false);
+    TinyModel::StepCache c;
+    m.step(in.views[0], in.proprio[0], t, m.zero_state(4), c);
+    return c;
+  };
+  const auto on1 = outputs({}, 1), on3 = outputs({}, 3);
+  CHECK_FALSE(on1.logits.isApprox(on3.logits));
+  CHECK(on3.act_input.col(TinyModel::hidden + 3).isConstant(3.0));
+  CHECK(on3.act_input.col(TinyModel::hidden + 2).isApprox(in.proprio[0].col(2)));
+  model::ModelOptions off;
+  off.act_on_time = false;
+  off.act_on_elevation = false;
+  const auto off1 = outputs(off, 1), off3 = outputs(off, 3);
+  CHECK(off1.logits == off3.logits);
+  CHECK(off1.value == off3.value);
+  CHECK(off3.act_input.col(TinyModel::hidden + 2).isZero());
+  CHECK(off3.act_input.col(TinyModel::hidden + 3).isZero());
+  // The motion still reaches ACT.
+  CHECK(off3.act_input.middleCols(TinyModel::hidden, 2) == in.proprio[0].leftCols(2));
+}

@@ -27,6 +27,11 @@ struct ModelOptions {
   nn::Init init = nn::Init::xavier;
   /// Keep ACT's and the critic's gradients out of the LSTM (the published code lets them in).
   bool detach_policy_input = false;
+  /// What ACT and the critic see besides h and the motion (the published actOnElev and
+  /// actOnTime, both on). Off feeds a zero in that column: it then adds nothing and its weights
+  /// get no gradient, the network of one without that input (a 128x259 published ACT loads so).
+  bool act_on_elevation = true;
+  bool act_on_time = true;
 };
 
 /// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.
@@ -130,6 +135,8 @@ class LookAroundModel {
     if (parts.act || parts.critic) {
       c.act_input.resize(h.rows(), act_features);
       c.act_input << h, proprio, Tensor::Constant(h.rows(), 1, static_cast<S>(t));
+      if (!options_.act_on_elevation) c.act_input.col(hidden + 2).setZero();
+      if (!options_.act_on_time) c.act_input.col(hidden + 3).setZero();
     }
     if (parts.act) {
       act_.forward(c.act_input, c.logits, c.act);
