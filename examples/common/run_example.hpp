@@ -122,6 +122,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       "reduction (each motion's error reduction)");
   opt("lr", num(tr.lr), "phase-2 learning rate (published 1e-4)");
   opt("entropy-coeff", num(tr.loss.entropy_coeff), "entropy bonus weight");
+  sw("no-act-elevation",
+     "ACT and the critic do not see the elevation (published --actOnElev False)");
+  sw("no-act-time",
+     "ACT and the critic do not see the glimpse index (published --actOnTime False)");
   sw("normalize-advantage", "divide advantages by their batch standard deviation");
   sw("sampled", "lookaround samples its motions at test time (default: greedy)");
   sw("no-sidekicks", "skip lookaround+spl (the reward and demonstration sidekicks)");
@@ -196,6 +200,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     t.loss.entropy_coeff = real("entropy-coeff", v["entropy-coeff"]);
     t.loss.normalize_advantage = on["normalize-advantage"] || tr.loss.normalize_advantage;
     s.greedy = !on["sampled"];
+    s.model.act_on_elevation = !on["no-act-elevation"] && defaults.model.act_on_elevation;
+    s.model.act_on_time = !on["no-act-time"] && defaults.model.act_on_time;
     t.progress = !on["quiet"];
     s.sidekicks = !on["no-sidekicks"];
     s.own_baseline_models = on["own-baseline-models"] || defaults.own_baseline_models;

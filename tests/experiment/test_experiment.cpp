@@ -120,6 +120,7 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
   s.sidekicks = false;
   s.transfer.run = false;
   s.eval_starts = evaluation::StartViews::avg;
+  s.model.act_on_time = false;  // the published actOnTime False
   // A test budget below the trained one, or a one-glimpse "experiment", is refused at once.
   s.eval_glimpses = 2;
   CHECK_THROWS_WITH(experiment::Experiment<XG>(s), Catch::Contains("eval_glimpses must be"));
@@ -131,6 +132,8 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
   experiment::Experiment<XG> ex(s);
   CHECK(ex.demonstration_schedule().episode_length == 3);
   const auto r = ex.run(data, test);
+  CHECK_FALSE(ex.lookaround().options().act_on_time);
+  CHECK(ex.lookaround().options().act_on_elevation);
   CHECK(r.at("one-view").per_t.size() == 1);
   for (const char* m : {"rnd-actions", "large-action", "lookaround"}) {
     INFO(m);

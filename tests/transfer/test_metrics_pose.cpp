@@ -28,6 +28,32 @@ TEST_CASE("Surface area error: relative RMSE x 100") {
                     Catch::Contains("truth must be positive"));
 }
 
+TEST_CASE("Jackknife standard error over viewgrids") {
+  // 3 viewgrids of 2 episodes. For a mean it is the standard error of the viewgrid means (2, 2,
+  // 3: sqrt(1/3) / sqrt(3) = 1/3); leaving a viewgrid out gives 2.5, 2.5 and 2.
+  const std::vector<std::size_t> group{0, 0, 1, 1, 2, 2};
+  const std::vector<double> x{1, 3, 0, 4, 5, 1};
+  const auto mean = [&](const std::vector<std::size_t>& keep) {
+    double sum = 0;
+    for (std::size_t k : keep) sum += x[k];
+    return sum / static_cast<double>(keep.size());
+  };
+  CHECK(jackknife_standard_error(group, mean) == Approx(1.0 / 3.0));
+  // An RMSE of two one-episode viewgrids (relative errors 0.1 and -0.5): leaving one out gives
+  // 50 and 10, so the error is |50 - 10| / 2 = 20.
+  const std::vector<float> truth{1.0f, 0.5f}, pred{0.9f, 0.75f};
+  const auto rmse = [&](const std::vector<std::size_t>& keep) {
+    std::vector<float> p, t;
+    for (std::size_t k : keep) {
+      p.push_back(pred[k]);
+      t.push_back(truth[k]);
+    }
+    return relative_rmse_x100(p, t);
+  };
+  CHECK(jackknife_standard_error({0, 1}, rmse) == Approx(20.0).epsilon(1e-5));
+  CHECK(std::isnan(jackknife_standard_error({4, 4}, rmse)));  // one viewgrid
+}
+
 TEST_CASE("Pose errors: degrees, the azimuth the shorter way round") {
   // sun360: elevations -67.5, -22.5, 22.5, 67.5; 8 azimuths of 45 degrees.
   PoseError e = pose_error<sun360>({0, 7}, {2, 0});

@@ -32,7 +32,8 @@ class Experiment {
  public:
   using Model = model::LookAroundModel<G, A, float>;
 
-  explicit Experiment(ExperimentSettings s) : s_(std::move(s)) {
+  explicit Experiment(ExperimentSettings s)
+      : s_(std::move(s)), one_view_(s_.model), rnd_(s_.model), lookaround_(s_.model) {
     // Checked before any stage trains, not when the evaluation starts.
     if (s_.episode_length() < 2)
       throw std::invalid_argument("Experiment: T (train.episode_length) must be >= 2, got " +
@@ -130,7 +131,7 @@ class Experiment {
     if (!s_.own_baseline_models) return;
     for_each_heuristic<G>(data.mean(), [&](const std::string& name, auto policy) {
       const std::string label = stage_label(name);
-      Model& m = baselines_[name];
+      Model& m = baselines_.try_emplace(name, s_.model).first->second;
       stage(
           name, label, m,
           [&](StageRecord& rec) {
@@ -170,7 +171,7 @@ class Experiment {
     if (s_.train.progress)
       std::fprintf(stderr, "%s: bonus %g per score-1 view, halved every %d phase-2 epoch(s)\n",
                    spl_reward.c_str(), s_.reward_sidekick.scale, s_.reward_sidekick.decay_every);
-    spl_reward_.emplace();
+    spl_reward_.emplace(s_.model);
     train_learned(data, spl_reward, *spl_reward_,
                   sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),
                   training::NoImitation{});
@@ -178,7 +179,7 @@ class Experiment {
     if (s_.train.progress)
       std::fprintf(stderr, "%s: t_sup %d in its first epoch, one less every %d epoch(s)\n",
                    spl_demo.c_str(), demo_start(), d.drop_every);
-    spl_demo_.emplace();
+    spl_demo_.emplace(s_.model);
     train_learned(data, spl_demo, *spl_demo_, training::NoRewardShaping{},
                   sidekicks::DemonstrationSidekick<G, A>::from_tables(tables, d));
   }

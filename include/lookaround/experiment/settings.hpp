@@ -9,6 +9,7 @@
 #include <string>
 
 #include "lookaround/evaluation/start_views.hpp"
+#include "lookaround/model/look_around_model.hpp"
 #include "lookaround/sidekicks/demonstration_sidekick.hpp"
 #include "lookaround/sidekicks/reward_sidekick.hpp"
 #include "lookaround/training/trainer.hpp"
@@ -62,6 +63,8 @@ struct ExperimentSettings {
   /// epochs, run_dir and label; one-view sets T = 1 and its rate; the fixed-policy stages drop
   /// the policy's rate, loss options and start elevations (as published).
   training::TrainOptions train = paper_phase2();
+  /// The network's switches (e.g. what ACT sees), shared by every model of the run.
+  model::ModelOptions model;
   int one_view_epochs = 12;
   double one_view_lr = 1e-3;
   int rnd_epochs = 5;

@@ -3,6 +3,7 @@
 // printed and written to transfer.json and transfer.md in the run folder.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -42,7 +43,8 @@ std::vector<transfer::TaskSpec> transfer_tasks(const Dataset<G>& d) {
   return tasks;
 }
 
-/// Table 1 as markdown: one row per method, one column per score.
+/// Table 1 as markdown: one row per method, one column per score, "score ± standard error over
+/// viewgrids" where the row has "<score>_sem".
 inline std::string transfer_markdown(
     const std::vector<std::pair<std::string, std::string>>& columns,
     const std::vector<std::pair<std::string, std::map<std::string, double>>>& rows) {
@@ -56,7 +58,11 @@ inline std::string transfer_markdown(
     out << "| " << name << " |";
     for (const auto& c : columns) {
       const auto it = scores.find(c.first);
+      const auto sem = scores.find(c.first + "_sem");
       out << ' ' << (it == scores.end() ? std::string("-") : evaluation::format_number(it->second))
+          << (it != scores.end() && sem != scores.end() && std::isfinite(sem->second)
+                  ? " ± " + evaluation::format_number(sem->second)
+                  : std::string())
           << " |";
     }
     out << '\n';
@@ -159,7 +165,9 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
       so.iterations = ts.supervised_iterations;
       transfer::train_supervised_policy<G, A, float>(
           policy, head_train, mean, transfer::task_reward(*a, k, head_train, T), false, so);
-      sup[tasks[k].name] = scores(policy, greedy, T, true, false).at(tasks[k].name);
+      const auto got = scores(policy, greedy, T, true, false);
+      for (const std::string& key : {tasks[k].name, tasks[k].name + "_sem"})
+        if (got.count(key)) sup[key] = got.at(key);
     }
     if (pose) {
       M policy = ex.rnd_actions();

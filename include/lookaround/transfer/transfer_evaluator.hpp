@@ -37,7 +37,8 @@ struct TransferOptions {
 };
 
 /// Scores by name: each task's ("recognition" accuracy %, "surface_area" RMSE x 100, ...) and
-/// "pose_azimuth" / "pose_elevation" (mean absolute error, degrees) when pose was asked for.
+/// "pose_azimuth" / "pose_elevation" (mean absolute error, degrees) when pose was asked for;
+/// beside each, "<name>_sem": its jackknife standard error over viewgrids (NaN for one).
 struct TransferScores {
   std::map<std::string, double> scores;
   std::size_t episodes = 0;
@@ -97,7 +98,8 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   const auto work = rollout::EpisodeWork<G>::every_start(n, o.start_stride, true);
   const std::size_t episodes = work.size();
   std::vector<std::vector<float>> predicted(tasks.size()), truth(tasks.size());
-  PoseError pose_sum;
+  std::vector<std::size_t> task_items, pose_items;  // each episode's viewgrid
+  std::vector<double> pose_azimuth, pose_elevation;
   nn::Tensor<S> out, targets;
   rollout::for_each_environment<A, S>(
       work, test.viewgrids, mean, o.batch_size, [&](const rollout::WorkBatch& b, Env& env) {
@@ -109,6 +111,7 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
           predicted[j].insert(predicted[j].end(), p.begin(), p.end());
           for (std::size_t i : b.items) truth[j].push_back(test.label(spec.label)[i]);
         }
+        if (task) task_items.insert(task_items.end(), b.items.begin(), b.items.end());
         if (o.pose) {
           const auto& rec = ep.steps.back().prediction;  // seen views pasted in when memorize
           targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
@@ -117,21 +120,43 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
             const PoseError e = mean_pose_error<G>(rec.row(r).data(), targets.row(r).data());
             if (!std::isfinite(e.azimuth_deg) || !std::isfinite(e.elevation_deg))
               throw std::runtime_error("evaluate_transfer: a non-finite pose error");
-            pose_sum.azimuth_deg += e.azimuth_deg;
-            pose_sum.elevation_deg += e.elevation_deg;
+            pose_azimuth.push_back(e.azimuth_deg);
+            pose_elevation.push_back(e.elevation_deg);
+            pose_items.push_back(b.items[static_cast<std::size_t>(r)]);
           }
         }
         if (o.progress) o.progress(b.first + b.items.size(), episodes);
       });
   TransferScores r;
   r.episodes = episodes;
-  for (std::size_t j = 0; task && j < tasks.size(); ++j)
-    r.scores[task->tasks()[tasks[j]].name] =
-        task_score(task->tasks()[tasks[j]], predicted[j], truth[j]);
-  if (o.pose) {
-    r.scores["pose_azimuth"] = pose_sum.azimuth_deg / static_cast<double>(episodes);
-    r.scores["pose_elevation"] = pose_sum.elevation_deg / static_cast<double>(episodes);
+  for (std::size_t j = 0; task && j < tasks.size(); ++j) {
+    const TaskSpec& spec = task->tasks()[tasks[j]];
+    r.scores[spec.name] = task_score(spec, predicted[j], truth[j]);
+    r.scores[spec.name + "_sem"] =
+        jackknife_standard_error(task_items, [&](const std::vector<std::size_t>& keep) {
+          std::vector<float> p, g;
+          for (std::size_t k : keep) {
+            p.push_back(predicted[j][k]);
+            g.push_back(truth[j][k]);
+          }
+          return task_score(spec, p, g);
+        });
   }
+  const auto mean_of = [](const std::vector<double>& x) {
+    return [&x](const std::vector<std::size_t>& keep) {
+      double sum = 0;
+      for (std::size_t k : keep) sum += x[k];
+      return sum / static_cast<double>(keep.size());
+    };
+  };
+  if (o.pose)
+    for (const auto& [name, x] :
+         {std::pair{"pose_azimuth", &pose_azimuth}, std::pair{"pose_elevation", &pose_elevation}}) {
+      std::vector<std::size_t> all(x->size());
+      for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+      r.scores[name] = mean_of(*x)(all);
+      r.scores[std::string(name) + "_sem"] = jackknife_standard_error(pose_items, mean_of(*x));
+    }
   return r;
 }
 

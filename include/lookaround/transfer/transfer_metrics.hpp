@@ -1,11 +1,16 @@
 // The transfer table's scores: classification accuracy and the surface-area error
-// ((m_g - m_p) / m_g)^2 reported as RMSE x 100, as the paper's Table 1 reports them.
+// ((m_g - m_p) / m_g)^2 reported as RMSE x 100, as the paper's Table 1 reports them, and the
+// jackknife standard error over viewgrids that their ± columns carry.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace lookaround::transfer {
 
@@ -37,6 +42,34 @@ inline double relative_rmse_x100(std::span<const float> predicted, std::span<con
     sum += r * r;
   }
   return 100.0 * std::sqrt(sum / static_cast<double>(truth.size()));
+}
+
+/// The jackknife standard error over groups (viewgrids) of a statistic of episodes: with
+/// theta_i the statistic of the episodes outside group i, sqrt((n - 1) / n * sum_i (theta_i -
+/// mean theta)^2). For a mean over equal groups it is the usual standard error of the group
+/// means; it also covers an RMSE, which is no mean of per-viewgrid values. group[k]: episode k's
+/// group; statistic(episode indices) -> double. NaN below two groups.
+template <class Statistic>
+double jackknife_standard_error(const std::vector<std::size_t>& group, Statistic&& statistic) {
+  std::vector<std::size_t> ids(group);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  const std::size_t n = ids.size();
+  if (n < 2) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<double> theta;
+  std::vector<std::size_t> keep;
+  for (const std::size_t g : ids) {
+    keep.clear();
+    for (std::size_t k = 0; k < group.size(); ++k)
+      if (group[k] != g) keep.push_back(k);
+    theta.push_back(statistic(static_cast<const std::vector<std::size_t>&>(keep)));
+  }
+  double mean = 0;
+  for (double t : theta) mean += t;
+  mean /= static_cast<double>(n);
+  double ss = 0;
+  for (double t : theta) ss += (t - mean) * (t - mean);
+  return std::sqrt(static_cast<double>(n - 1) / static_cast<double>(n) * ss);
 }
 
 }  // namespace lookaround::transfer
