@@ -17,7 +17,7 @@
 #endif
 #ifdef LOOKAROUND_HAVE_MPI
 #include <lookaround/adapters/mpi.hpp>
-#include <lookaround/core/fingerprint.hpp>
+#include <lookaround/experiment/same_job.hpp>
 #endif
 
 namespace lookaround::examples {
@@ -229,11 +229,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     s.transfer.run = !on["no-transfer"];
     set_thread_count(static_cast<int>(integer("threads", v["threads"])));
     t.micro_batches = integer_in("micro-batches", v["micro-batches"], 0, t.batch_size);
-    if (t.micro_batches > 0 &&
-        (t.batch_size % t.micro_batches || t.batch_size / t.micro_batches < 2))
-      throw std::invalid_argument("--micro-batches " + v["micro-batches"] +
-                                  " must divide the batch of " + std::to_string(t.batch_size) +
-                                  " into pieces of at least 2");
+    training::check_micro_batches(t);  // now, not when training starts
 #ifdef LOOKAROUND_HAVE_MPI
     if (world.size() > 1 && t.micro_batches == 0)
       throw std::invalid_argument("running on " + std::to_string(world.size()) +
@@ -268,36 +264,19 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       throw std::runtime_error("the training split has " + std::to_string(data.train.train.size()) +
                                " viewgrids, fewer than a batch of " + std::to_string(t.batch_size));
     if (data.test.empty()) throw std::runtime_error("there are no test viewgrids");
+    experiment::Experiment<G> ex(s);
 #ifdef LOOKAROUND_HAVE_MPI
-    // Every rank must run the same build on the same geometry and data: checked before work.
-    Fingerprint build, geometry, dataset;
-    const std::string compiled = std::string(__VERSION__) + __DATE__ + __TIME__;
-    build.bytes(compiled.data(), compiled.size());
-    for (int x : {G::elevations, G::azimuths, G::height, G::width, G::channels})
-      geometry.u64(static_cast<std::uint64_t>(x));
-    for (const auto* b : {&data.train.train.viewgrids, &data.train.val.viewgrids, &data.test})
-      dataset.bytes(b->data(), b->size() * static_cast<std::size_t>(G::grid_size));
-    check_same(world, build.value(), "build");
-    check_same(world, geometry.value(), "geometry");
-    check_same(world, dataset.value(), "dataset");
+    experiment::check_same_job(world, data.train, data.test);  // before any work
+    ex.set_communicator(world);
     if (world.root())
       std::fprintf(stderr, "%s: %d rank(s) x %d thread(s)\n", name.c_str(), world.size(),
                    thread_count());
 #endif
-    bool speaker = true;  // rank 0 alone prints
-#ifdef LOOKAROUND_HAVE_MPI
-    speaker = world.root();
-#endif
-    if (speaker)
+    if (ex.communicator().root())  // rank 0 alone prints
       std::fprintf(stderr,
                    "%s: %zu train / %zu val viewgrids, testing on %zu (%s); data in %.1f s\n",
                    name.c_str(), data.train.train.size(), data.train.val.size(), data.test.size(),
                    data.test_description.c_str(), data_seconds);
-
-    experiment::Experiment<G> ex(s);
-#ifdef LOOKAROUND_HAVE_MPI
-    ex.set_communicator(world);
-#endif
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
     // --init-from also takes a safetensors file (e.g. one converted from the published code).
     if (!s.init_from.empty())

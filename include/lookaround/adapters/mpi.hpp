@@ -97,7 +97,7 @@ class MpiSession {
 /// A Communicator over the processes of an MPI communicator (MPI_COMM_WORLD by default, or
 /// MPI_COMM_SELF for a one-process reference). Errors come back as exceptions rather than
 /// MPI's default abort, so they carry a message; a dead peer still ends the job through mpirun.
-class MpiCommunicator final : public Communicator {
+class MpiCommunicator final : public TypedCommunicator<MpiCommunicator> {
  public:
   explicit MpiCommunicator(MPI_Comm comm = MPI_COMM_WORLD) : comm_(comm) {
     int initialized = 0;
@@ -113,24 +113,10 @@ class MpiCommunicator final : public Communicator {
   int size() const override { return size_; }
   MPI_Comm comm() const { return comm_; }
 
-  void all_gather(std::span<const float> mine, std::span<float> all, std::size_t pieces) override {
-    gather(mine, all, pieces);
-  }
-  void all_gather(std::span<const double> mine, std::span<double> all,
-                  std::size_t pieces) override {
-    gather(mine, all, pieces);
-  }
-  void all_gather(std::span<const std::uint64_t> mine, std::span<std::uint64_t> all,
-                  std::size_t pieces) override {
-    gather(mine, all, pieces);
-  }
-  void broadcast(std::span<float> values) override { bcast(values); }
-  void broadcast(std::span<double> values) override { bcast(values); }
-  void broadcast(std::span<std::uint64_t> values) override { bcast(values); }
-
   void barrier() override { detail::check(MPI_Barrier(comm_), "MPI_Barrier"); }
 
  private:
+  friend class TypedCommunicator<MpiCommunicator>;
   template <class T>
   void gather(std::span<const T> mine, std::span<T> all, std::size_t pieces) {
     const std::size_t stride = check_gather(mine, all, pieces);

@@ -73,33 +73,46 @@ class Communicator {
   }
 };
 
-/// One process: it computes every piece; gathering is a copy, broadcasting nothing.
-class LocalCommunicator final : public Communicator {
+/// Implements the typed virtuals once, through the derived class's templates
+/// `gather<T>(mine, all, pieces)` and `bcast<T>(values)`, so a communicator writes each once.
+template <class Derived>
+class TypedCommunicator : public Communicator {
  public:
-  int rank() const override { return 0; }
-  int size() const override { return 1; }
   void all_gather(std::span<const float> mine, std::span<float> all, std::size_t pieces) override {
-    gather(mine, all, pieces);
+    self().gather(mine, all, pieces);
   }
   void all_gather(std::span<const double> mine, std::span<double> all,
                   std::size_t pieces) override {
-    gather(mine, all, pieces);
+    self().gather(mine, all, pieces);
   }
   void all_gather(std::span<const std::uint64_t> mine, std::span<std::uint64_t> all,
                   std::size_t pieces) override {
-    gather(mine, all, pieces);
+    self().gather(mine, all, pieces);
   }
-  void broadcast(std::span<float>) override {}
-  void broadcast(std::span<double>) override {}
-  void broadcast(std::span<std::uint64_t>) override {}
+  void broadcast(std::span<float> values) override { self().bcast(values); }
+  void broadcast(std::span<double> values) override { self().bcast(values); }
+  void broadcast(std::span<std::uint64_t> values) override { self().bcast(values); }
+
+ private:
+  Derived& self() { return static_cast<Derived&>(*this); }
+};
+
+/// One process: it computes every piece; gathering is a copy, broadcasting nothing.
+class LocalCommunicator final : public TypedCommunicator<LocalCommunicator> {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
   void barrier() override {}
 
  private:
+  friend class TypedCommunicator<LocalCommunicator>;
   template <class T>
   void gather(std::span<const T> mine, std::span<T> all, std::size_t pieces) {
     check_gather(mine, all, pieces);
     if (mine.data() != all.data()) std::copy(mine.begin(), mine.end(), all.begin());
   }
+  template <class T>
+  void bcast(std::span<T>) {}
 };
 
 /// Throws on every process, naming the ranks that differ from rank 0, unless every process

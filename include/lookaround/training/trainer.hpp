@@ -67,6 +67,15 @@ struct TrainOptions {
   bool progress = true;
 };
 
+/// Throws unless options.micro_batches is 0 or cuts the batch into equal pieces of at least 2.
+inline void check_micro_batches(const TrainOptions& o) {
+  if (o.micro_batches < 0 || (o.micro_batches > 0 && (o.batch_size % o.micro_batches != 0 ||
+                                                      o.batch_size / o.micro_batches < 2)))
+    throw std::invalid_argument("micro_batches (" + std::to_string(o.micro_batches) +
+                                ") must divide batch_size (" + std::to_string(o.batch_size) +
+                                ") into pieces of at least 2 (BatchNorm)");
+}
+
 struct EpochRecord {
   int epoch = 0;  ///< 1-based
   long iterations = 0;
@@ -96,11 +105,7 @@ class Trainer {
     if (o_.episode_length < 1) throw std::invalid_argument("Trainer: episode_length must be >= 1");
     if (o_.batch_size < 2)
       throw std::invalid_argument("Trainer: batch_size must be >= 2 (BatchNorm)");
-    if (o_.micro_batches < 0 || (o_.micro_batches > 0 && (o_.batch_size % o_.micro_batches != 0 ||
-                                                          o_.batch_size / o_.micro_batches < 2)))
-      throw std::invalid_argument("Trainer: micro_batches (" + std::to_string(o_.micro_batches) +
-                                  ") must divide batch_size (" + std::to_string(o_.batch_size) +
-                                  ") into pieces of at least 2 (BatchNorm)");
+    check_micro_batches(o_);
     if (o_.val_starts < 0)
       throw std::invalid_argument("Trainer: val_starts must be >= 0 (0 = every start view), got " +
                                   std::to_string(o_.val_starts));
