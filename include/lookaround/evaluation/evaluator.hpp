@@ -84,8 +84,10 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   // from its own stream (seed, c) and runs on one process, and every process receives every
   // episode's errors, so they are the same for any number of processes.
   Communicator* comm = options.communicator;
-  std::size_t batches = 0;
-  work.for_each_batch(options.batch_size, [&](const rollout::WorkBatch&) { ++batches; });
+  std::vector<std::size_t> firsts;  // batch c's first episode (batches do not cross passes)
+  work.for_each_batch(options.batch_size,
+                      [&](const rollout::WorkBatch& b) { firsts.push_back(b.first); });
+  const std::size_t batches = firsts.size();
   const auto [lo, hi] =
       comm ? comm->range(batches) : std::pair<std::size_t, std::size_t>{0, batches};
   const std::size_t stride = options.batch_size * static_cast<std::size_t>(T);
@@ -117,17 +119,19 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   } else {
     all = std::move(mine);
   }
-  // Batch c holds episodes c * batch_size .. (the last one fewer); its padding is never read.
-  for (std::size_t k = 0; k < work.size(); ++k) {
-    const auto [v, slot] = start_view_episode(options.starts, k, n, per);
-    for (int t = 0; t < T; ++t) {
-      const double e =
-          all[(k / options.batch_size) * stride +
-              (k % options.batch_size) * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)];
-      if (!std::isfinite(e))
-        throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
-                                 " on viewgrid " + std::to_string(v));
-      errors.at(v, slot, t) = e;
+  // Row r of batch c is episode firsts[c] + r; a short batch's padding is never read.
+  for (std::size_t c = 0; c < batches; ++c) {
+    const std::size_t size = (c + 1 < batches ? firsts[c + 1] : work.size()) - firsts[c];
+    for (std::size_t r = 0; r < size; ++r) {
+      const auto [v, slot] = start_view_episode(options.starts, firsts[c] + r, n, per);
+      for (int t = 0; t < T; ++t) {
+        const double e =
+            all[c * stride + r * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)];
+        if (!std::isfinite(e))
+          throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
+                                   " on viewgrid " + std::to_string(v));
+        errors.at(v, slot, t) = e;
+      }
     }
   }
   return errors;
