@@ -88,8 +88,8 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   work.for_each_batch(options.batch_size,
                       [&](const rollout::WorkBatch& b) { firsts.push_back(b.first); });
   const std::size_t batches = firsts.size();
-  const auto [lo, hi] =
-      comm ? comm->range(batches) : std::pair<std::size_t, std::size_t>{0, batches};
+  const auto range = comm ? comm->range(batches) : std::pair<std::size_t, std::size_t>{0, batches};
+  const std::size_t lo = range.first, hi = range.second;
   const std::size_t stride = options.batch_size * static_cast<std::size_t>(T);
   std::vector<double> mine((hi - lo) * stride, 0.0);
   std::size_t index = 0;

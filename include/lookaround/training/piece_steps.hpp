@@ -55,7 +55,8 @@ class PieceSteps {
     for (auto* b : buffers)
       start_.insert(start_.end(), b->value.data(), b->value.data() + b->value.size());
 
-    const auto [lo, hi] = comm.range(k);
+    const auto range = comm.range(k);
+    const std::size_t lo = range.first, hi = range.second;
     mine_.assign((hi - lo) * width, 0);
     mine_stats_.assign((hi - lo) * stats_width, 0);
     rollout::RolloutOptions ro;
@@ -136,7 +137,8 @@ class PieceSteps {
       t.model_.set_training(true);
       return 0.0;
     }
-    const auto [lo, hi] = comm.range(batches);
+    const auto range = comm.range(batches);
+    const std::size_t lo = range.first, hi = range.second;
     std::vector<double> mine, all(batches);
     rollout::RolloutOptions ro;
     ro.glimpses = t.o_.episode_length;
