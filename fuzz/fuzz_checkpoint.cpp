@@ -20,8 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static Rng rng(1);
   fuzz::write_file(path, data, size);
   fuzz::expect_clean([&] {
-    const auto ck = model::load_checkpoint<float>(
-        path, model::checkpoint_shape<G, paper_actions, float>());
+    const auto ck =
+        model::load_checkpoint<float>(path, model::checkpoint_shape<G, paper_actions, float>());
     for (const auto& [name, t] : ck.tensors)  // loaded means well formed
       if (t.rows() < 0 || t.cols() < 0) std::abort();
     fuzz::expect_clean([&] { training::restore_rng(rng, ck.value("rng")); });

@@ -85,20 +85,19 @@ TEST_CASE("bad checkpoints fail with an error that names the problem", "[trainin
   CHECK_THROWS_WITH(model::load_checkpoint<float>(dir / "short.ckpt", ck.shape),
                     Catch::Contains("truncated"));
   // Another geometry.
-  CHECK_THROWS_WITH(model::load_checkpoint<float>(
-                        good, model::checkpoint_shape<sun360, paper_actions, float>()),
-                    Catch::Contains("made for another geometry (4x8 views of 3x8x8"));
+  CHECK_THROWS_WITH(
+      model::load_checkpoint<float>(good, model::checkpoint_shape<sun360, paper_actions, float>()),
+      Catch::Contains("made for another geometry (4x8 views of 3x8x8"));
   // Another scalar type.
-  CHECK_THROWS_WITH(model::load_checkpoint<double>(
-                        good, model::checkpoint_shape<G, paper_actions, double>()),
-                    Catch::Contains("4-byte scalars"));
+  CHECK_THROWS_WITH(
+      model::load_checkpoint<double>(good, model::checkpoint_shape<G, paper_actions, double>()),
+      Catch::Contains("4-byte scalars"));
   // Wrong magic.
   {
     std::fstream f(dir / "good.ckpt", std::ios::in | std::ios::out | std::ios::binary);
     f.write("XXXX", 4);
   }
-  CHECK_THROWS_WITH(model::load_checkpoint<float>(good, ck.shape),
-                    Catch::Contains("wrong magic"));
+  CHECK_THROWS_WITH(model::load_checkpoint<float>(good, ck.shape), Catch::Contains("wrong magic"));
   // A checkpoint without the model's parameters cannot be loaded into a model.
   model::save_checkpoint(good, ck);
   Model m;
