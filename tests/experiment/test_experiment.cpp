@@ -25,6 +25,23 @@ DatasetSplit<XG> tiny_split(std::size_t n, std::uint64_t seed) {
     s.viewgrids.data()[k] = static_cast<std::uint8_t>(64 + uniform_int(rng, 128));
   return s;
 }
+// The settings both tiny experiments share: one epoch each, small batches, no transfer.
+experiment::ExperimentSettings tiny_settings(const std::string& name,
+                                             const std::filesystem::path& dir) {
+  experiment::ExperimentSettings s;
+  s.name = name;
+  s.out = dir;
+  s.train.batch_size = 4;
+  s.train.val_starts = 1;
+  s.train.progress = false;
+  s.one_view_epochs = 1;
+  s.rnd_epochs = 1;
+  s.lookaround_epochs = 1;
+  s.warmup_epochs = 0;
+  s.episode_pictures = 1;
+  s.transfer.run = false;
+  return s;
+}
 }  // namespace
 
 TEST_CASE("stage records round-trip exactly and reject garbage") {
@@ -59,18 +76,10 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
   data.train = tiny_split(8, 1);
   data.val = tiny_split(4, 2);
   const auto test = tiny_split(2, 3).viewgrids;
-  experiment::ExperimentSettings s;
-  s.name = "tiny";
-  s.out = dir;
-  s.train.batch_size = 4;
-  s.train.val_starts = 1;
-  s.train.progress = false;
-  s.one_view_epochs = 1;
+  auto s = tiny_settings("tiny", dir);
   s.rnd_epochs = 2;
   s.lookaround_epochs = 2;
   s.warmup_epochs = 1;
-  s.episode_pictures = 1;
-  s.transfer.run = false;
   std::string first_json, first_curves;
   std::map<std::string, double> first_seconds;
   {
@@ -105,20 +114,9 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
   data.train = tiny_split(8, 1);
   data.val = tiny_split(4, 2);
   const auto test = tiny_split(3, 3).viewgrids;
-  experiment::ExperimentSettings s;
-  s.name = "budget";
-  s.out = dir;
+  auto s = tiny_settings("budget", dir);
   s.train.episode_length = 3;
-  s.train.batch_size = 4;
-  s.train.val_starts = 1;
-  s.train.progress = false;
-  s.one_view_epochs = 1;
-  s.rnd_epochs = 1;
-  s.lookaround_epochs = 1;
-  s.warmup_epochs = 0;
-  s.episode_pictures = 1;
   s.sidekicks = false;
-  s.transfer.run = false;
   s.eval_starts = evaluation::StartViews::avg;
   s.model.act_on_time = false;  // the published actOnTime False
   // A test budget below the trained one, or a one-glimpse "experiment", is refused at once.
