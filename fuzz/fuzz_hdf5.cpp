@@ -92,6 +92,11 @@ void add_dataset(FuzzedDataProvider& in, hid_t file, const std::string& name,
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const auto path = lookaround::fuzz::scratch_path(".h5");
+  // Every file open callocs HDF5's metadata cache (about 1 MB); past its default free-list limits
+  // that memory goes back to the system each time, and under ASan each re-allocation is a fresh
+  // mmap whose page faults took two thirds of the run. Unlimited lists keep it for the next input.
+  static const bool lists = H5set_free_list_limits(-1, -1, -1, -1, -1, -1) >= 0;
+  if (!lists) std::abort();
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   FuzzedDataProvider in(data, size);
   // Built in memory and written to the file once, at close.
