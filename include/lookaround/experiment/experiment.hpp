@@ -52,8 +52,9 @@ class Experiment {
   /// another format's file); settings.init_from sets a native checkpoint's.
   void initialize_with(std::function<void(Model&)> f) { initialize_ = std::move(f); }
 
-  /// Spreads the training steps and the evaluation over the communicator's processes (they all
-  /// run the whole experiment; the rest is computed alike on each). Only its rank 0 writes the
+  /// Spreads the training steps, the evaluation, the one-view tables and the transfer
+  /// evaluation over the communicator's processes (they all run the whole experiment; the rest
+  /// is computed alike on each). Only its rank 0 writes the
   /// run folder and prints, so the folder must be one every rank reads (a shared file system).
   /// settings.train.micro_batches must be set when there is more than one process.
   void set_communicator(Communicator& comm) {
@@ -172,16 +173,11 @@ class Experiment {
     const auto& train = data.train.viewgrids;
     sidekicks::OneViewOptions vo;
     vo.progress = s_.train.progress;
+    vo.communicator = comm_;  // the ranks share the viewgrids; rank 0 alone writes the cache
     sidekicks::OneViewTables<G> tables;
     seconds_["one-view tables"] = timed([&] {
-      // Rank 0 computes and caches them; the others then load the cache.
-      const auto load = [&] {
-        tables = sidekicks::load_or_compute_one_view_tables(one_view_, s_.out / s_.name, "train",
-                                                            train, data.mean(), vo);
-      };
-      if (comm_->root()) load();
-      comm_->barrier();
-      if (!comm_->root()) load();
+      tables = sidekicks::load_or_compute_one_view_tables(one_view_, s_.out / s_.name, "train",
+                                                          train, data.mean(), vo);
     });
     const auto scores = sidekicks::view_scores(tables.grid_errors(0, true));
     const auto kept =

@@ -1,5 +1,6 @@
 // The one-view tables' cache: a small binary file beside the dataset, keyed by fingerprints of
-// the split's viewgrids and of the one-view checkpoint, so the tables are computed once.
+// the split's viewgrids and of the one-view checkpoint, so the tables are computed once (by every
+// process together over a communicator, written by rank 0).
 #pragma once
 
 #include <cstdint>
@@ -7,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -192,7 +194,10 @@ OneViewTables<G> load_one_view_tables(const std::filesystem::path& path,
 }
 
 /// The tables of `viewgrids` (split `split` of the dataset file `dataset_path`) for `model`:
-/// loaded from the cache beside the dataset when it is there, else computed and cached.
+/// loaded from the cache beside the dataset when it is there, else computed and cached. Over
+/// options.communicator, every process makes this call: rank 0 decides whether the cache is
+/// there (one answer for all, even while it writes one), then every process loads it (the
+/// folder is shared) or they compute the tables together and rank 0 alone writes the file.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 OneViewTables<G> load_or_compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
                                                  const std::filesystem::path& dataset_path,
@@ -202,8 +207,12 @@ OneViewTables<G> load_or_compute_one_view_tables(model::LookAroundModel<G, A, S>
                                                  const OneViewOptions& options = {}) {
   const OneViewKey key{viewgrids.size(), fingerprint(viewgrids), fingerprint(model, mean)};
   const auto path = one_view_cache_path(dataset_path, split, key.model);
-  if (std::filesystem::exists(path)) return load_one_view_tables<G>(path, key);
+  Communicator& comm = options.communicator ? *options.communicator : local_communicator();
+  std::uint64_t cached[1] = {comm.root() && std::filesystem::exists(path) ? 1u : 0u};
+  comm.broadcast(std::span<std::uint64_t>(cached));
+  if (cached[0]) return load_one_view_tables<G>(path, key);
   OneViewTables<G> t = compute_one_view_tables(model, viewgrids, mean, options);
+  if (!comm.root()) return t;
   save_one_view_tables(path, t, key);
   if (options.progress)
     std::fprintf(stderr, "%s: cached in %s\n", options.label.c_str(), path.string().c_str());

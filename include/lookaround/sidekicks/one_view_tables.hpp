@@ -1,5 +1,6 @@
 // OneViewTables: how well the one-view model reconstructs each view of a viewgrid from each
-// single view alone -- the table both sidekicks are built from -- and its batched computation.
+// single view alone -- the table both sidekicks are built from -- and its batched computation,
+// optionally sharded over a communicator's processes.
 #pragma once
 
 #include <algorithm>
@@ -8,10 +9,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "lookaround/core/communicator.hpp"
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/training/progress.hpp"
@@ -110,7 +113,62 @@ struct OneViewOptions {
   std::size_t batch_rows = 256;
   bool progress = true;  ///< progress lines on stderr
   std::string label = "one-view tables";
+  /// Null: one process computes every viewgrid. Set: the chunks of batch_rows / V viewgrids
+  /// (cut as one process cuts them) are spread over its processes and gathered, so every
+  /// process holds the table one process computes, bit for bit.
+  Communicator* communicator = nullptr;
 };
+
+namespace detail {
+/// The errors of viewgrids [lo, hi) into out ([item - lo][from i][view j]), from one forward
+/// pass: every row's arithmetic depends only on the chunk, never on the process computing it.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+void one_view_chunk(model::LookAroundModel<G, A, S>& model,
+                    const ViewgridBatch<G, std::uint8_t>& viewgrids,
+                    const std::array<double, G::channels>& mean, std::size_t lo, std::size_t hi,
+                    float* out) {
+  constexpr int V = G::views;
+  const std::size_t n = hi - lo;
+  std::vector<std::size_t> items(n);
+  for (std::size_t k = 0; k < n; ++k) items[k] = lo + k;
+  const auto batch = preprocess<S>(viewgrids.select(items), mean);
+  const auto rows = static_cast<Eigen::Index>(n * V);
+  nn::Tensor<S> views(rows, G::view_size), proprio;
+  proprio.setZero(rows, 3);
+  for (std::size_t k = 0; k < n; ++k)
+    for (int i = 0; i < V; ++i) {
+      const auto r = static_cast<Eigen::Index>(k * V + static_cast<std::size_t>(i));
+      const auto v = batch.view(k, i / G::azimuths, i % G::azimuths);
+      for (int p = 0; p < G::view_size; ++p) views(r, p) = v[p];
+      proprio(r, 2) = static_cast<S>(i / G::azimuths);
+    }
+  typename model::LookAroundModel<G, A, S>::StepCache cache;
+  model.step(views, proprio, 0, model.zero_state(rows), cache, {true, false, false});
+  const nn::Tensor<S>& pred = cache.prediction;
+  // Row (k, i) predicts in view i's agent frame: absolute view (e, a) sits at agent azimuth
+  // a - a_i.
+  parallel_for(0, rows, [&](std::ptrdiff_t r0, std::ptrdiff_t r1, int) {
+    for (std::ptrdiff_t r = r0; r < r1; ++r) {
+      const std::size_t k = static_cast<std::size_t>(r) / V;
+      const int i = static_cast<int>(static_cast<std::size_t>(r) % V);
+      const int start_azimuth = i % G::azimuths;
+      const S* row = pred.row(static_cast<Eigen::Index>(r)).data();
+      float* errors = out + static_cast<std::size_t>(r) * V;
+      for (int e = 0; e < G::elevations; ++e)
+        for (int a = 0; a < G::azimuths; ++a) {
+          const S* p = row + G::view_index(e, agent_azimuth<G>(a, start_azimuth)) * G::view_size;
+          const auto truth = batch.view(k, e, a);
+          double sum = 0;
+          for (int q = 0; q < G::view_size; ++q) {
+            const double d = static_cast<double>(p[q]) - static_cast<double>(truth[q]);
+            sum += d * d;
+          }
+          errors[G::view_index(e, a)] = static_cast<float>(sum / G::view_size);
+        }
+    }
+  });
+}
+}  // namespace detail
 
 /// Runs the one-view model (glimpse t = 0, proprioception (0, 0, elevation), evaluation mode) on
 /// every view of every viewgrid, batched over viewgrids x views, and measures every view of
@@ -121,68 +179,51 @@ OneViewTables<G> compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
                                          const ViewgridBatch<G, std::uint8_t>& viewgrids,
                                          const std::array<double, G::channels>& mean,
                                          const OneViewOptions& o = {}) {
-  constexpr int V = G::views;
-  OneViewTables<G> tables(viewgrids.size());
+  constexpr std::size_t VV = std::size_t{G::views} * G::views;
+  const std::size_t count = viewgrids.size();
+  OneViewTables<G> tables(count);
   model.set_training(false);
-  const std::size_t per_chunk = std::max<std::size_t>(1, o.batch_rows / V);
+  if (count == 0) return tables;
+  // Chunk c holds viewgrids [c * per_chunk, ...), whatever the process count; process r runs
+  // the chunks range(chunks). The gathered buffer pads the last chunk, so viewgrid k's errors
+  // start at k * V * V in it and truncating it leaves the table.
+  const std::size_t per_chunk = std::max<std::size_t>(1, o.batch_rows / G::views);
+  const std::size_t chunks = (count + per_chunk - 1) / per_chunk, stride = per_chunk * VV;
+  Communicator& comm = o.communicator ? *o.communicator : local_communicator();
+  const auto range = comm.range(chunks);
+  const std::size_t first = range.first, last = range.second;
+  std::vector<float> all(chunks * stride), own;
+  float* mine = all.data() + first * stride;  // one process: straight into the table
+  if (comm.size() > 1) {
+    own.resize((last - first) * stride);
+    mine = own.data();
+  }
+  const std::size_t begin = first * per_chunk, end = std::min(count, last * per_chunk);
   const training::Progress progress(o.label, 1, false);  // its clock
   const bool tty = training::stderr_is_terminal();
   int last_decile = -1;
-  nn::Tensor<S> views, proprio;
-  typename model::LookAroundModel<G, A, S>::StepCache cache;
-  for (std::size_t lo = 0; lo < viewgrids.size(); lo += per_chunk) {
-    const std::size_t hi = std::min(viewgrids.size(), lo + per_chunk), n = hi - lo;
-    std::vector<std::size_t> items(n);
-    for (std::size_t k = 0; k < n; ++k) items[k] = lo + k;
-    const auto batch = preprocess<S>(viewgrids.select(items), mean);
-    const auto rows = static_cast<Eigen::Index>(n * V);
-    views.resize(rows, G::view_size);
-    proprio.setZero(rows, 3);
-    for (std::size_t k = 0; k < n; ++k)
-      for (int i = 0; i < V; ++i) {
-        const auto r = static_cast<Eigen::Index>(k * V + static_cast<std::size_t>(i));
-        const auto v = batch.view(k, i / G::azimuths, i % G::azimuths);
-        for (int p = 0; p < G::view_size; ++p) views(r, p) = v[p];
-        proprio(r, 2) = static_cast<S>(i / G::azimuths);
-      }
-    model.step(views, proprio, 0, model.zero_state(rows), cache, {true, false, false});
-    const nn::Tensor<S>& pred = cache.prediction;
-    // Row (k, i) predicts in view i's agent frame: absolute view (e, a) sits at agent azimuth
-    // a - a_i.
-    parallel_for(0, rows, [&](std::ptrdiff_t r0, std::ptrdiff_t r1, int) {
-      for (std::ptrdiff_t r = r0; r < r1; ++r) {
-        const std::size_t k = static_cast<std::size_t>(r) / V;
-        const int i = static_cast<int>(static_cast<std::size_t>(r) % V);
-        const int start_azimuth = i % G::azimuths;
-        const S* row = pred.row(static_cast<Eigen::Index>(r)).data();
-        for (int e = 0; e < G::elevations; ++e)
-          for (int a = 0; a < G::azimuths; ++a) {
-            const S* p = row + G::view_index(e, agent_azimuth<G>(a, start_azimuth)) * G::view_size;
-            const auto truth = batch.view(k, e, a);
-            double sum = 0;
-            for (int q = 0; q < G::view_size; ++q) {
-              const double d = static_cast<double>(p[q]) - static_cast<double>(truth[q]);
-              sum += d * d;
-            }
-            tables.error(lo + k, i, G::view_index(e, a)) = static_cast<float>(sum / G::view_size);
-          }
-      }
-    });
-    if (o.progress) {
+  for (std::size_t c = first; c < last; ++c) {
+    const std::size_t lo = c * per_chunk, hi = std::min(count, lo + per_chunk);
+    detail::one_view_chunk(model, viewgrids, mean, lo, hi, mine + (c - first) * stride);
+    if (o.progress) {  // this process's viewgrids
+      const std::size_t done = hi - begin, total = end - begin;
       const double s = progress.seconds();
-      const double rate = s > 0 ? static_cast<double>(hi) / s : 0.0;
-      const double eta = rate > 0 ? static_cast<double>(viewgrids.size() - hi) / rate : 0.0;
-      const int decile = static_cast<int>(10 * hi / viewgrids.size());
-      if (tty || decile != last_decile || hi == viewgrids.size()) {
+      const double rate = s > 0 ? static_cast<double>(done) / s : 0.0;
+      const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+      const int decile = static_cast<int>(10 * done / total);
+      if (tty || decile != last_decile || done == total) {
         std::fprintf(stderr, "%s%s: %zu/%zu viewgrids  %.1f/s  ETA %s%s", tty ? "\r" : "",
-                     o.label.c_str(), hi, viewgrids.size(), rate,
+                     o.label.c_str(), done, total, rate,
                      training::Progress::format_time(eta).c_str(),
-                     tty ? (hi == viewgrids.size() ? "\033[K\n" : "\033[K") : "\n");
+                     tty ? (done == total ? "\033[K\n" : "\033[K") : "\n");
         std::fflush(stderr);
         last_decile = decile;
       }
     }
   }
+  if (comm.size() > 1) comm.all_gather(std::span<const float>(own), std::span<float>(all), chunks);
+  all.resize(count * VV);
+  tables.view_error = std::move(all);
   tables.validate("compute_one_view_tables");
   return tables;
 }
