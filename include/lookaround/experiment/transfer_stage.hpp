@@ -1,6 +1,7 @@
 // The experiment's transfer stage (the paper's Table 1): model A's task heads on the rnd-actions
 // trunk, the task-specific `supervised` policies, and every exploration policy's transfer scores,
-// printed and written to transfer.json and transfer.md in the run folder.
+// printed and written to transfer.json and transfer.md in the run folder; the evaluations spread
+// over the experiment's communicator.
 #pragma once
 
 #include <cmath>
@@ -97,6 +98,8 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   };
 
   // Model A: heads on the rnd-actions trunk, from random-motion glimpses of the training split.
+  // Trained alike on every process (as are the supervised policies below): their episodes draw
+  // from one stream, so spreading them would change the heads; the evaluation is the bulk.
   std::vector<std::size_t> head_items;
   for (std::size_t i = 0; i < task_data.train.size() && (!ts.head_items || i < ts.head_items); ++i)
     head_items.push_back(i);
@@ -119,6 +122,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   to.max_viewgrids = ts.max_test_items;
   to.start_stride = ts.start_stride;
   to.seed = s.train.seed;
+  to.communicator = &ex.communicator();  // its batches spread over the processes
   auto po = to;
   po.pose = true;
   po.max_viewgrids = ts.max_pose_items;
@@ -214,7 +218,8 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
                                     "th start view, rotating over the viewgrids")
      << ".\n\n"
      << transfer_markdown(columns, rows);
-  // Every process computed the same rows (not sharded); rank 0 alone prints and writes them.
+  // Every process holds the same rows (evaluations gathered, training replicated); rank 0 alone
+  // prints and writes them.
   if (!ex.communicator().root()) return rows;
   std::cout << '\n' << md.str();
   std::ofstream(s.out / "transfer.md") << md.str();

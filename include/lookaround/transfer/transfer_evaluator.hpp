@@ -1,6 +1,7 @@
 // The transfer harness: every test viewgrid explored from every start view by an agent (model B)
 // with any exploration policy while the task model (model A) sees the same glimpses and predicts;
-// scores per task, and pose estimation from the agent's own reconstruction.
+// scores per task, and pose estimation from the agent's own reconstruction; its batches optionally
+// spread over a communicator's processes.
 #pragma once
 
 #include <array>
@@ -8,11 +9,13 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
 
+#include "lookaround/core/communicator.hpp"
 #include "lookaround/rollout/episode_work.hpp"
 #include "lookaround/rollout/rollout.hpp"
 #include "lookaround/transfer/pose_estimation.hpp"
@@ -34,6 +37,11 @@ struct TransferOptions {
   bool memorize = true;    ///< paste seen views into the reconstruction (as the evaluation does)
   std::uint64_t seed = 1;  ///< draws of sampling policies
   std::function<void(std::size_t, std::size_t)> progress;
+  /// Null: one process, one random stream through all batches. Set: the batches are spread over
+  /// its processes, batch c drawing from its own stream (seed, c), and every process receives
+  /// every episode's predictions, so the scores are the same for any number of processes (a
+  /// LocalCommunicator included), as in evaluation::EvaluationOptions.
+  Communicator* communicator = nullptr;
 };
 
 /// Scores by name: each task's ("recognition" accuracy %, "surface_area" RMSE x 100, ...) and
@@ -97,36 +105,76 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   ro.errors = false;
   const auto work = rollout::EpisodeWork<G>::every_start(n, o.start_stride, true);
   const std::size_t episodes = work.size();
+  // Batch c's episodes are computed by the process whose range(batches) holds c, into `stride`
+  // values per batch: per episode, each task's prediction then the two pose errors. Floats and
+  // doubles round-trip through double exactly, so gathering changes no score.
+  Communicator* comm = o.communicator;
+  std::size_t batches = 0;
+  work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch&) { ++batches; });
+  const auto range = comm ? comm->range(batches) : std::pair<std::size_t, std::size_t>{0, batches};
+  const std::size_t lo = range.first, hi = range.second;
+  const std::size_t per = tasks.size() + (o.pose ? 2 : 0), stride = o.batch_size * per;
+  std::vector<double> all(batches * stride), own;
+  double* mine = all.data() + lo * stride;  // one process: straight into `all`
+  if (comm && comm->size() > 1) {
+    own.resize((hi - lo) * stride);
+    mine = own.data();
+  }
+  nn::Tensor<S> out, targets;
+  std::size_t index = 0;
+  work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch& b) {
+    const std::size_t c = index++;
+    if (c < lo || c >= hi) return;
+    const auto batch = preprocess<S>(test.viewgrids.select(b.items), mean);
+    Env env(batch);
+    env.reset(b.starts);  // every_start: no batch draws its start views
+    Rng own_rng = comm ? derived_rng(o.seed, c) : Rng(0);
+    ep.run(agent, env, policy, comm ? own_rng : rng, ro);
+    double* values = mine + (c - lo) * stride;
+    for (std::size_t j = 0; task && j < tasks.size(); ++j) {
+      task->outputs(tasks[j], T, ep.state(T - 1), out);
+      const auto p = task_predictions(task->tasks()[tasks[j]], out);
+      for (std::size_t r = 0; r < p.size(); ++r) values[r * per + j] = static_cast<double>(p[r]);
+    }
+    if (o.pose) {
+      const auto& rec = ep.steps.back().prediction;  // seen views pasted in when memorize
+      targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
+      env.targets(targets.data());
+      for (Eigen::Index r = 0; r < targets.rows(); ++r) {
+        const PoseError e = mean_pose_error<G>(rec.row(r).data(), targets.row(r).data());
+        double* at = values + static_cast<std::size_t>(r) * per + tasks.size();
+        at[0] = e.azimuth_deg;
+        at[1] = e.elevation_deg;
+      }
+    }
+    if (o.progress) o.progress(b.first + b.items.size(), episodes);
+  });
+  if (comm && comm->size() > 1)
+    comm->all_gather(std::span<const double>(own), std::span<double>(all), batches);
+  // Every process rebuilds the episodes' lists in episode order (a short batch's padding is
+  // never read), so every process throws alike on a non-finite pose error.
   std::vector<std::vector<float>> predicted(tasks.size()), truth(tasks.size());
   std::vector<std::size_t> task_items, pose_items;  // each episode's viewgrid
   std::vector<double> pose_azimuth, pose_elevation;
-  nn::Tensor<S> out, targets;
-  rollout::for_each_environment<A, S>(
-      work, test.viewgrids, mean, o.batch_size, [&](const rollout::WorkBatch& b, Env& env) {
-        ep.run(agent, env, policy, rng, ro);
-        for (std::size_t j = 0; task && j < tasks.size(); ++j) {
-          const TaskSpec& spec = task->tasks()[tasks[j]];
-          task->outputs(tasks[j], T, ep.state(T - 1), out);
-          const auto p = task_predictions(spec, out);
-          predicted[j].insert(predicted[j].end(), p.begin(), p.end());
-          for (std::size_t i : b.items) truth[j].push_back(test.label(spec.label)[i]);
-        }
-        if (task) task_items.insert(task_items.end(), b.items.begin(), b.items.end());
-        if (o.pose) {
-          const auto& rec = ep.steps.back().prediction;  // seen views pasted in when memorize
-          targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
-          env.targets(targets.data());
-          for (Eigen::Index r = 0; r < targets.rows(); ++r) {
-            const PoseError e = mean_pose_error<G>(rec.row(r).data(), targets.row(r).data());
-            if (!std::isfinite(e.azimuth_deg) || !std::isfinite(e.elevation_deg))
-              throw std::runtime_error("evaluate_transfer: a non-finite pose error");
-            pose_azimuth.push_back(e.azimuth_deg);
-            pose_elevation.push_back(e.elevation_deg);
-            pose_items.push_back(b.items[static_cast<std::size_t>(r)]);
-          }
-        }
-        if (o.progress) o.progress(b.first + b.items.size(), episodes);
-      });
+  index = 0;
+  work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch& b) {
+    const double* values = all.data() + index++ * stride;
+    for (std::size_t r = 0; r < b.items.size(); ++r, values += per) {
+      for (std::size_t j = 0; task && j < tasks.size(); ++j) {
+        predicted[j].push_back(static_cast<float>(values[j]));
+        truth[j].push_back(test.label(task->tasks()[tasks[j]].label)[b.items[r]]);
+      }
+      if (task) task_items.push_back(b.items[r]);
+      if (o.pose) {
+        const double az = values[tasks.size()], el = values[tasks.size() + 1];
+        if (!std::isfinite(az) || !std::isfinite(el))
+          throw std::runtime_error("evaluate_transfer: a non-finite pose error");
+        pose_azimuth.push_back(az);
+        pose_elevation.push_back(el);
+        pose_items.push_back(b.items[r]);
+      }
+    }
+  });
   TransferScores r;
   r.episodes = episodes;
   for (std::size_t j = 0; task && j < tasks.size(); ++j) {
