@@ -5,7 +5,8 @@ if(NOT LOOKAROUND_WITH_MPI)
   return()
 endif()
 
-add_executable(test_mpi mpi_main.cpp test_data_parallel.cpp test_sharded_evaluation.cpp)
+add_executable(test_mpi mpi_main.cpp test_data_parallel.cpp test_sharded_evaluation.cpp
+                        test_sharded_tables.cpp test_sharded_transfer.cpp)
 target_link_libraries(test_mpi PRIVATE Catch2::Catch2 lookaround::mpi)
 target_include_directories(test_mpi PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 lookaround_warnings(test_mpi)
@@ -19,7 +20,7 @@ set_property(GLOBAL APPEND PROPERTY LOOKAROUND_TEST_TARGETS test_mpi)
 
 set(lookaround_mpirun ${MPIEXEC_EXECUTABLE} --allow-run-as-root --oversubscribe
     ${MPIEXEC_NUMPROC_FLAG} 2)
-foreach(tag training evaluation)
+foreach(tag training evaluation sidekicks transfer)
   add_test(NAME mpi.${tag} COMMAND ${lookaround_mpirun} $<TARGET_FILE:test_mpi> "[mpi][${tag}]")
   set_tests_properties(mpi.${tag} PROPERTIES TIMEOUT 300 PROCESSORS 2)
 endforeach()
@@ -32,6 +33,7 @@ if(LOOKAROUND_SANITIZE)
   # OpenMPI leaves ~120 kB of its start-up allocations unfreed (every leak stack ends in libmpi,
   # open-pal or their plugins, none in ours), so LeakSanitizer is off here; ASan's other checks
   # and UBSan stay on, and the same library code runs with leak checks in test_training.
-  set_tests_properties(mpi.training mpi.evaluation mpi.kill PROPERTIES ENVIRONMENT
+  set_tests_properties(mpi.training mpi.evaluation mpi.sidekicks mpi.transfer mpi.kill
+                       PROPERTIES ENVIRONMENT
                        "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 endif()
