@@ -5,6 +5,8 @@
 #pragma once
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "lookaround/nn/categorical.hpp"
@@ -15,6 +17,8 @@ namespace lookaround::training {
 enum class Advantage {
   published,    ///< r_t + V(s_t+1) - V(s_t) before the last transition, r_t - V(s_t) at it
   monte_carlo,  ///< R_t - V(s_t), R_t the return from t
+  gae,          ///< GAE(lambda) with no discount: G_t - V(s_t), G_t the lambda-return
+                ///< r_t + (1 - lambda) V(s_t+1) + lambda G_t+1 (0: published, 1: monte_carlo)
 };
 
 /// What the agent is rewarded for (sidekick rewards are added to either).
@@ -35,6 +39,7 @@ struct LossOptions {
   double entropy_coeff = 1e-4;
   double imitation_weight = 1e-3;  ///< cross entropy on demonstrated steps (published 1e-3)
   Advantage advantage = Advantage::published;
+  double gae_lambda = 0.95;  ///< lambda of Advantage::gae, in [0, 1]
   RewardSignal reward = RewardSignal::final_error;
   bool normalize_advantage = false;  ///< divide advantages by their batch standard deviation
 };
@@ -78,6 +83,52 @@ void normalize_advantage(nn::Tensor<S>& adv) {
   adv = (adv.array() - mean) / (sd + S(1e-8));
 }
 
+/// The returns R_t of the transitions: each reward plus every later one (no discount).
+template <class S>
+std::vector<nn::Tensor<S>> returns(const std::vector<nn::Tensor<S>>& reward) {
+  std::vector<nn::Tensor<S>> ret(reward.size());
+  for (std::size_t t = reward.size(); t-- > 0;)
+    ret[t] = t + 1 == reward.size() ? reward[t] : nn::Tensor<S>(reward[t] + ret[t + 1]);
+  return ret;
+}
+
+/// The advantages of the transitions under o.advantage (normalised when o says so): value[t]
+/// is the critic's V(s_t), null where step t has none; there the advantage is the return.
+/// Where V(s_t+1) is missing, the published and GAE forms bootstrap no further than the return.
+template <class S>
+std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
+                                      const std::vector<const nn::Tensor<S>*>& value,
+                                      const LossOptions& o) {
+  using Tensor = nn::Tensor<S>;
+  if (value.size() != reward.size())
+    throw std::invalid_argument("advantages: " + std::to_string(value.size()) + " values for " +
+                                std::to_string(reward.size()) + " rewards");
+  if (o.advantage == Advantage::gae && !(o.gae_lambda >= 0 && o.gae_lambda <= 1))
+    throw std::invalid_argument("advantages: gae_lambda must be in [0, 1], got " +
+                                std::to_string(o.gae_lambda));
+  const std::size_t n = reward.size();
+  const std::vector<Tensor> ret = returns(reward);
+  const S lambda = static_cast<S>(o.gae_lambda);
+  std::vector<Tensor> adv(n);
+  Tensor g;  // the lambda-return of the step after t
+  for (std::size_t t = n; t-- > 0;) {
+    const bool next_v = t + 1 < n && value[t + 1];
+    if (o.advantage == Advantage::gae)
+      g = next_v ? Tensor(reward[t] + (S(1) - lambda) * *value[t + 1] + lambda * g)
+                 : Tensor(t + 1 < n ? Tensor(reward[t] + g) : reward[t]);
+    if (!value[t])
+      adv[t] = ret[t];
+    else if (o.advantage == Advantage::gae)
+      adv[t] = g - *value[t];
+    else if (o.advantage == Advantage::published && next_v)
+      adv[t] = reward[t] + *value[t + 1] - *value[t];
+    else
+      adv[t] = ret[t] - *value[t];
+    if (o.normalize_advantage) normalize_advantage(adv[t]);
+  }
+  return adv;
+}
+
 /// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
 /// returns the loss terms. The model must still hold the state `ep` was run with.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
@@ -93,20 +144,11 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
   // Rewards of the T-1 transitions, returns, values and advantages, all (batch, 1).
   const int n = T - 1;
   const std::vector<Tensor> reward = transition_rewards(ep.errors, ep.shaped, o);
-  std::vector<Tensor> ret(n), adv(n);
-  for (int t = n - 1; t >= 0; --t) ret[t] = t == n - 1 ? reward[t] : Tensor(reward[t] + ret[t + 1]);
-  auto value = [&](int t) -> const Tensor& { return ep.steps[t].value; };
-  for (int t = 0; t < n; ++t) {
-    const bool has_v = ep.steps[t].parts.critic;
-    if (!has_v) {
-      adv[t] = ret[t];
-    } else if (o.advantage == Advantage::published && t < n - 1 && ep.steps[t + 1].parts.critic) {
-      adv[t] = reward[t] + value(t + 1) - value(t);
-    } else {
-      adv[t] = ret[t] - value(t);
-    }
-    if (o.normalize_advantage) normalize_advantage(adv[t]);
-  }
+  const std::vector<Tensor> ret = returns(reward);
+  std::vector<const Tensor*> values(static_cast<std::size_t>(std::max(n, 0)), nullptr);
+  for (int t = 0; t < n; ++t)
+    if (ep.steps[t].parts.critic) values[t] = &ep.steps[t].value;
+  const std::vector<Tensor> adv = advantages(reward, values, o);
 
   Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went;
   int learned_steps = 0;
