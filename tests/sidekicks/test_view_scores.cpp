@@ -1,5 +1,6 @@
 // The reward sidekick on hand-made tables: scores, non-maximum suppression, the rewards of an
-// episode (revisits and neighbours of visited views earn nothing) and the decay schedule.
+// episode (revisits and neighbours of visited views earn nothing), the decay schedule and the
+// rnd-rewards control.
 #include <catch2/catch.hpp>
 #include <lookaround/env/look_around_env.hpp>
 #include <lookaround/sidekicks/reward_sidekick.hpp>
@@ -188,4 +189,47 @@ TEST_CASE("reward maps from one-view tables keep the K best grid errors", "[side
   CHECK(m[1] == Approx(1.0f));
   CHECK(m[6] == Approx(375.0f / 875.0f));
   for (int v : {0, 2, 3, 4, 5, 7}) CHECK(m[static_cast<std::size_t>(v)] == 0.0f);
+}
+
+TEST_CASE("rnd-rewards spreads each viewgrid's kept bonus evenly over its views",
+          "[sidekicks][reward]") {
+  // Two viewgrids with different best views; view i's error g_i everywhere but on itself.
+  OneViewTables<Toy> t(2);
+  const float g[2][8] = {{0.004f, 0.001f, 0.008f, 0.008f, 0.008f, 0.008f, 0.002f, 0.008f},
+                         {0.008f, 0.008f, 0.008f, 0.001f, 0.008f, 0.008f, 0.008f, 0.008f}};
+  for (std::size_t k = 0; k < 2; ++k)
+    for (int i = 0; i < 8; ++i)
+      for (int j = 0; j < 8; ++j) t.error(k, i, j) = i == j ? 0.0f : g[k][i];
+  RewardSidekickOptions o;
+  o.neighbourhood = 0;
+  o.keep = 2;
+  const auto scored = RewardSidekick<Toy>::from_tables(t, o);
+  const auto even = RewardSidekick<Toy>::uniform_from_tables(t, o);
+  REQUIRE(even.size() == 2);
+  // Viewgrid 0 kept 1 and 375/875 (the case above); viewgrid 1 kept view 3 alone (every other
+  // view scores 0 after normalisation).
+  const double want[2] = {(1.0 + 375.0 / 875.0) / 8, 1.0 / 8};
+  for (std::size_t k = 0; k < 2; ++k) {
+    double sum = 0;
+    for (float x : scored.map(k)) sum += x;
+    CHECK(sum == Approx(8 * want[k]));
+    for (float x : even.map(k)) CHECK(x == Approx(want[k]));
+  }
+  // A first visit to any view earns the same bonus; a revisit nothing.
+  ViewgridBatch<Toy, float> grids(1);
+  ToyEnv env(grids);
+  std::vector<float> r(1);
+  const std::vector<std::size_t> item0{0};
+  RewardSidekickOptions paid = o;
+  paid.scale = 1.0;
+  paid.revisit_radius = 0;
+  RewardSidekick<Toy> s(std::vector<float>(even.map(0).begin(), even.map(0).end()), paid);
+  env.reset(std::vector<GridPosition>{{0, 0}});
+  s.begin_episode(env, item0, 0);
+  for (int a : {action(0, 1), action(1, 0), action(0, 1), action(-1, -1)}) {
+    env.step(std::vector<int>{a});
+    r[0] = 0;
+    s.rewards(env, 0, r);
+    CHECK(r[0] == Approx(a == action(-1, -1) ? 0.0 : want[0]));  // the last returns to (0, 1)
+  }
 }

@@ -2,6 +2,7 @@
 // favoured views (one-view scores after non-maximum suppression); visiting one earns its score.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <span>
 #include <stdexcept>
@@ -78,6 +79,22 @@ class RewardSidekick {
       const auto m = suppress_non_maxima(view_scores(tables.grid_errors(i, true)), G::elevations,
                                          G::azimuths, options.neighbourhood, options.keep);
       maps.insert(maps.end(), m.begin(), m.end());
+    }
+    return RewardSidekick(std::move(maps), options);
+  }
+
+  /// rnd-rewards, the control for the reward sidekick: each viewgrid's map of `from_tables`
+  /// spread evenly, so every view pays the same bonus and a viewgrid's bonus sums to what its K
+  /// kept views sum to: the reward for moving on, with nothing about which views inform. (The
+  /// published create_spl_rew_scores.py --score_type 3 instead places K bumps at random views.)
+  static RewardSidekick uniform_from_tables(const OneViewTables<G>& tables,
+                                            RewardSidekickOptions options = {}) {
+    std::vector<float> maps = from_tables(tables, options).maps_;
+    for (std::size_t i = 0; i < tables.count; ++i) {
+      const auto first = maps.begin() + static_cast<std::ptrdiff_t>(i * views);
+      double sum = 0;
+      for (auto it = first; it != first + views; ++it) sum += *it;
+      std::fill(first, first + views, static_cast<float>(sum / views));
     }
     return RewardSidekick(std::move(maps), options);
   }
