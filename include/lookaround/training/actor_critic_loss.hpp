@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -17,6 +18,8 @@ namespace lookaround::training {
 enum class Advantage {
   published,    ///< r_t + V(s_t+1) - V(s_t) before the last transition, r_t - V(s_t) at it
   monte_carlo,  ///< R_t - V(s_t), R_t the return from t
+  average,      ///< R_t - b_t, b_t the mean return from t of earlier training episodes (the
+                ///< published --baselineType average; no critic is trained)
   gae,          ///< GAE(lambda) with no discount: G_t - V(s_t), G_t the lambda-return
                 ///< r_t + (1 - lambda) V(s_t+1) + lambda G_t+1 (0: published, 1: monte_carlo)
 };
@@ -48,8 +51,9 @@ struct LossStats {
   double reconstruction = 0;  ///< sum over glimpses of the batch-mean error
   double final_error = 0;     ///< batch-mean error after the last glimpse
   double policy = 0, critic = 0, imitation = 0;
-  double entropy = 0;        ///< mean policy entropy over the learned steps (nats)
-  double entropy_bonus = 0;  ///< entropy_coeff times that, subtracted in the loss
+  double entropy = 0;               ///< mean policy entropy over the learned steps (nats)
+  double entropy_bonus = 0;         ///< entropy_coeff times that, subtracted in the loss
+  std::vector<double> reward_sums;  ///< per transition: its rewards summed over the batch
   double total() const { return reconstruction + policy + critic + imitation - entropy_bonus; }
 };
 
@@ -95,10 +99,11 @@ std::vector<nn::Tensor<S>> returns(const std::vector<nn::Tensor<S>>& reward) {
 /// The advantages of the transitions under o.advantage (normalised when o says so): value[t]
 /// is the critic's V(s_t), null where step t has none; there the advantage is the return.
 /// Where V(s_t+1) is missing, the published and GAE forms bootstrap no further than the return.
+/// Advantage::average subtracts baseline[t] (training::RewardBaseline::values) instead.
 template <class S>
 std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
                                       const std::vector<const nn::Tensor<S>*>& value,
-                                      const LossOptions& o) {
+                                      const LossOptions& o, std::span<const double> baseline = {}) {
   using Tensor = nn::Tensor<S>;
   if (value.size() != reward.size())
     throw std::invalid_argument("advantages: " + std::to_string(value.size()) + " values for " +
@@ -107,6 +112,10 @@ std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
     throw std::invalid_argument("advantages: gae_lambda must be in [0, 1], got " +
                                 std::to_string(o.gae_lambda));
   const std::size_t n = reward.size();
+  if (o.advantage == Advantage::average && baseline.size() != n)
+    throw std::invalid_argument("advantages: an average baseline of " +
+                                std::to_string(baseline.size()) + " values for " +
+                                std::to_string(n) + " transitions");
   const std::vector<Tensor> ret = returns(reward);
   const S lambda = static_cast<S>(o.gae_lambda);
   std::vector<Tensor> adv(n);
@@ -116,7 +125,9 @@ std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
     if (o.advantage == Advantage::gae)
       g = next_v ? Tensor(reward[t] + (S(1) - lambda) * *value[t + 1] + lambda * g)
                  : Tensor(t + 1 < n ? Tensor(reward[t] + g) : reward[t]);
-    if (!value[t])
+    if (o.advantage == Advantage::average)
+      adv[t] = ret[t].array() - static_cast<S>(baseline[t]);
+    else if (!value[t])
       adv[t] = ret[t];
     else if (o.advantage == Advantage::gae)
       adv[t] = g - *value[t];
@@ -130,10 +141,11 @@ std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
 }
 
 /// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
-/// returns the loss terms. The model must still hold the state `ep` was run with.
+/// returns the loss terms. The model must still hold the state `ep` was run with. `baseline`:
+/// b_t per transition under Advantage::average.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::Rollout<G, A, S>& ep,
-                        const LossOptions& o) {
+                        const LossOptions& o, std::span<const double> baseline = {}) {
   using Tensor = nn::Tensor<S>;
   const int T = ep.length;
   const Eigen::Index B = ep.targets.rows();
@@ -148,7 +160,9 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
   std::vector<const Tensor*> values(static_cast<std::size_t>(std::max(n, 0)), nullptr);
   for (int t = 0; t < n; ++t)
     if (ep.steps[t].parts.critic) values[t] = &ep.steps[t].value;
-  const std::vector<Tensor> adv = advantages(reward, values, o);
+  const std::vector<Tensor> adv = advantages(reward, values, o, baseline);
+  for (const auto& r : reward) stats.reward_sums.push_back(static_cast<double>(r.sum()));
+  const bool train_critic = o.advantage != Advantage::average;
 
   Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went;
   int learned_steps = 0;
@@ -186,7 +200,7 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
       }
       dl = &d_logits;
     }
-    if (t < n && c.parts.critic) {
+    if (t < n && c.parts.critic && train_critic) {
       d_value = (c.value - ret[t]) * static_cast<S>(2 * o.lambda_act * o.critic_coeff) * inv_b;
       stats.critic += o.critic_coeff * static_cast<double>((c.value - ret[t]).squaredNorm()) / B;
       dv = &d_value;

@@ -57,6 +57,10 @@ class PieceSteps {
 
     const auto range = comm.range(k);
     const std::size_t lo = range.first, hi = range.second;
+    // The loss terms, then each transition's reward sum (the average baseline's counts).
+    const auto transitions = static_cast<std::size_t>(std::max(t.o_.episode_length - 1, 0));
+    const std::size_t stats_width = loss_terms + transitions;
+    const std::vector<double> baseline = t.baseline_values();
     mine_.assign((hi - lo) * width, 0);
     mine_stats_.assign((hi - lo) * stats_width, 0);
     rollout::RolloutOptions ro;
@@ -75,7 +79,7 @@ class PieceSteps {
       t.reset(env, rng);
       t.episode_.run(model, env, t.explore_, rng, ro, t.reward_, t.imitate_, piece);
       t.adam_->zero_grad();
-      const LossStats s = backpropagate(model, t.episode_, t.o_.loss);
+      const LossStats s = backpropagate(model, t.episode_, t.o_.loss, baseline);
       S* out = mine_.data() + (c - lo) * width;
       for (auto* p : params) out = std::copy(p->grad.data(), p->grad.data() + p->grad.size(), out);
       for (auto* b : buffers)
@@ -83,6 +87,7 @@ class PieceSteps {
       double* st = mine_stats_.data() + (c - lo) * stats_width;
       st[0] = s.reconstruction, st[1] = s.final_error, st[2] = s.policy, st[3] = s.critic;
       st[4] = s.imitation, st[5] = s.entropy, st[6] = s.entropy_bonus;
+      std::copy(s.reward_sums.begin(), s.reward_sums.end(), st + loss_terms);
     }
     all_.resize(k * width);
     all_stats_.resize(k * stats_width);
@@ -104,9 +109,11 @@ class PieceSteps {
       for (Eigen::Index q = 0; q < b->value.size(); ++q)
         b->value.data()[q] = static_cast<S>(sum_[j++] * inv);
     LossStats s;
-    double acc[stats_width] = {};
+    std::vector<double> acc(stats_width, 0.0);
     for (std::size_t c = 0; c < k; ++c)
       for (std::size_t q = 0; q < stats_width; ++q) acc[q] += all_stats_[c * stats_width + q];
+    s.reward_sums.assign(acc.begin() + loss_terms, acc.end());
+    t.count_rewards(s.reward_sums, items.size());
     s.reconstruction = acc[0] * inv, s.final_error = acc[1] * inv, s.policy = acc[2] * inv;
     s.critic = acc[3] * inv, s.imitation = acc[4] * inv, s.entropy = acc[5] * inv;
     s.entropy_bonus = acc[6] * inv;
@@ -167,7 +174,7 @@ class PieceSteps {
   }
 
  private:
-  static constexpr std::size_t stats_width = 7;
+  static constexpr std::size_t loss_terms = 7;
   template <class List, class T>
   static void restore(List& buffers, const T* from) {
     for (auto* b : buffers) {

@@ -24,6 +24,7 @@
 #include "lookaround/training/model_state.hpp"
 #include "lookaround/training/piece_steps.hpp"
 #include "lookaround/training/progress.hpp"
+#include "lookaround/training/reward_baseline.hpp"
 #include "lookaround/training/trainer_hooks.hpp"
 
 namespace lookaround::training {
@@ -201,7 +202,8 @@ class Trainer {
     ro.epoch = epoch;
     episode_.run(model_, env, explore_, rng_, ro, reward_, imitate_, items);
     adam_->zero_grad();
-    const LossStats s = backpropagate(model_, episode_, o_.loss);
+    const LossStats s = backpropagate(model_, episode_, o_.loss, baseline_values());
+    count_rewards(s.reward_sums, items.size());
     if (!std::isfinite(s.total()))
       throw std::runtime_error("Trainer: the loss became " + std::to_string(s.total()) +
                                " at iteration " + std::to_string(iterations_ + 1));
@@ -248,6 +250,7 @@ class Trainer {
     ck.meta["best_epoch"] = std::to_string(best_epoch_);
     model::store_mean(mean_, ck);
     ck.meta["episode_length"] = std::to_string(o_.episode_length);
+    if (o_.loss.advantage == Advantage::average) ck.meta["reward_baseline"] = baseline_.to_string();
     return ck;
   }
   /// Continues a run from a checkpoint written by checkpoint() / fit().
@@ -259,7 +262,12 @@ class Trainer {
     iterations_ = std::stol(ck.value("iterations"));
     best_val_ = std::stod(ck.value("best_val_error"));
     best_epoch_ = std::stoi(ck.value("best_epoch"));
+    // A checkpoint of another advantage (e.g. the random-motion branch) starts the averages anew.
+    const auto b = ck.meta.find("reward_baseline");
+    baseline_ = b == ck.meta.end() ? RewardBaseline{} : RewardBaseline::parse(b->second);
   }
+  /// The average-reward baseline's running sums (Advantage::average).
+  const RewardBaseline& reward_baseline() const { return baseline_; }
 
   /// Starts a fresh choice of the best checkpoint: after resuming from another run's
   /// checkpoint (a branch), that run's best must not stand in for this one's.
@@ -285,6 +293,15 @@ class Trainer {
       s = {o_.start_elevations[uniform_index(rng, o_.start_elevations.size())],
            uniform_int(rng, G::azimuths)};
     env.reset(starts);
+  }
+  // The baseline a step uses counts the episodes of the steps before it only, so every piece of
+  // the step (on any process) subtracts the same b_t; the published code counts its batch too.
+  std::vector<double> baseline_values() const {
+    if (o_.loss.advantage != Advantage::average) return {};
+    return baseline_.values(static_cast<std::size_t>(std::max(o_.episode_length - 1, 0)));
+  }
+  void count_rewards(std::span<const double> sums, std::size_t episodes) {
+    if (o_.loss.advantage == Advantage::average) baseline_.add(sums, static_cast<double>(episodes));
   }
   void write_outputs(const EpochRecord& r, bool best) {
     if (o_.run_dir.empty() || !comm_->root()) return;
@@ -341,6 +358,7 @@ class Trainer {
   int epochs_done_ = 0, best_epoch_ = 0;
   long iterations_ = 0;
   double best_val_ = std::numeric_limits<double>::infinity();
+  RewardBaseline baseline_;
 };
 
 }  // namespace lookaround::training
