@@ -1,5 +1,6 @@
 // Data-parallel training over MPI: the parameters of a 2-rank run equal a 1-process run's at the
-// same global batch, bit for bit; BatchNorm's running statistics too; a 2-rank run resumes on one.
+// same global batch, bit for bit; BatchNorm's running statistics and the average-reward baseline
+// too; a 2-rank run resumes on one.
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <csignal>
@@ -95,6 +96,24 @@ TEST_CASE("2 ranks train the parameters 1 process trains at the same global batc
   }
   // Training happened: the weights moved from the start.
   CHECK_FALSE(spread.parameters().front()->value == start.parameters().front()->value);
+}
+
+TEST_CASE("the average-reward baseline counts every rank's episodes alike", "[mpi][training]") {
+  mpi::MpiCommunicator world;
+  // Two epochs of four steps: from the second step on, each step subtracts the averages of the
+  // steps before it, so a rank that counted only its own pieces would train other weights.
+  DpModel spread, alone;
+  init(spread, 7);
+  init(alone, 7);
+  auto o = dp_options(2);
+  o.loss.advantage = training::Advantage::average;
+  training::Trainer<DpG> a(spread, o), b(alone, o);
+  a.set_communicator(world);
+  a.fit(dp_data());
+  b.fit(dp_data());
+  CHECK(a.reward_baseline().episodes == 64);
+  CHECK(a.reward_baseline().sum == b.reward_baseline().sum);
+  require_same(spread, alone);
 }
 
 TEST_CASE("BatchNorm running statistics are per piece and the same on every rank",
