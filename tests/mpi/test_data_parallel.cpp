@@ -11,6 +11,7 @@
 #include <lookaround/adapters/mpi.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <support/scene_splits.hpp>
+#include <support/toy_train_options.hpp>
 
 using namespace lookaround;
 namespace fs = std::filesystem;
@@ -25,13 +26,7 @@ const Dataset<DpG>& dp_data() {
 }
 
 training::TrainOptions dp_options(int epochs) {
-  training::TrainOptions o;
-  o.episode_length = 3;
-  o.batch_size = 8;
-  o.micro_batches = 4;
-  o.epochs = epochs;
-  o.freeze_sense_fuse = false;
-  o.progress = false;
+  training::TrainOptions o = testing::toy_train_options(4, epochs);
   o.label = "dp";
   return o;
 }

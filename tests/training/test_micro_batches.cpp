@@ -4,6 +4,7 @@
 #include <lookaround/evaluation/evaluator.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <support/scene_splits.hpp>
+#include <support/toy_train_options.hpp>
 
 using namespace lookaround;
 
@@ -12,14 +13,7 @@ using G = Geometry<4, 8, 8, 8, 3>;
 using Model = model::LookAroundModel<G, paper_actions, float>;
 
 training::TrainOptions options(int pieces) {
-  training::TrainOptions o;
-  o.episode_length = 3;
-  o.batch_size = 8;
-  o.epochs = 1;
-  o.micro_batches = pieces;
-  o.freeze_sense_fuse = false;
-  o.progress = false;
-  return o;
+  return testing::toy_train_options(pieces);
 }
 
 // Two processes in name only: enough to be refused before any collective call.

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <lookaround/training/trainer.hpp>
 #include <support/scene_splits.hpp>
+#include <support/toy_train_options.hpp>
 
 using namespace lookaround;
 using training::Advantage;
@@ -56,13 +57,7 @@ TEST_CASE("average-baseline advantages subtract b_t from the return", "[training
 }
 
 training::TrainOptions options(int pieces, const std::filesystem::path& dir = {}) {
-  training::TrainOptions o;
-  o.episode_length = 3;
-  o.batch_size = 8;
-  o.epochs = 1;
-  o.micro_batches = pieces;
-  o.freeze_sense_fuse = false;
-  o.progress = false;
+  training::TrainOptions o = testing::toy_train_options(pieces);
   o.loss.advantage = Advantage::average;
   o.run_dir = dir;
   return o;
