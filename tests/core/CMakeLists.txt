@@ -1,1 +1,1 @@
-lookaround_add_test(test_core test_parallel.cpp test_communicator.cpp)
+lookaround_add_test(test_core test_parallel.cpp test_communicator.cpp test_piece_buffer.cpp)

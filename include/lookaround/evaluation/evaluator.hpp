@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "lookaround/core/communicator.hpp"
+#include "lookaround/core/piece_buffer.hpp"
 #include "lookaround/evaluation/episode_errors.hpp"
 #include "lookaround/evaluation/start_views.hpp"
 #include "lookaround/policies/random_policy.hpp"
@@ -88,14 +89,12 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   work.for_each_batch(options.batch_size,
                       [&](const rollout::WorkBatch& b) { firsts.push_back(b.first); });
   const std::size_t batches = firsts.size();
-  const auto range = comm ? comm->range(batches) : std::pair<std::size_t, std::size_t>{0, batches};
-  const std::size_t lo = range.first, hi = range.second;
   const std::size_t stride = options.batch_size * static_cast<std::size_t>(T);
-  std::vector<double> mine((hi - lo) * stride, 0.0);
+  PieceBuffer<double> buffer(comm, batches, stride);
   std::size_t index = 0;
   work.for_each_batch(options.batch_size, [&](const rollout::WorkBatch& b) {
     const std::size_t c = index++;
-    if (c < lo || c >= hi) return;
+    if (!buffer.owns(c)) return;
     const auto batch = preprocess<S>(viewgrids.select(b.items), mean);
     Env env(batch);
     Rng own = comm ? derived_rng(options.seed, c) : Rng(0);
@@ -105,20 +104,14 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
     else
       env.reset(b.starts);
     episode.run(model, env, policy, draws, ro);
+    double* values = buffer.piece(c);
     for (std::size_t r = 0; r < b.items.size(); ++r)
       for (int t = 0; t < T; ++t)
-        mine[(c - lo) * stride + r * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)] =
-            static_cast<double>(
-                episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(r), 0));
+        values[r * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)] = static_cast<double>(
+            episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(r), 0));
     if (options.progress) options.progress(b.first + b.items.size(), work.size());
   });
-  std::vector<double> all;
-  if (comm) {
-    all.resize(batches * stride);
-    comm->all_gather(std::span<const double>(mine), std::span<double>(all), batches);
-  } else {
-    all = std::move(mine);
-  }
+  const std::vector<double> all = std::move(buffer).gather();
   // Row r of batch c is episode firsts[c] + r; a short batch's padding is never read.
   for (std::size_t c = 0; c < batches; ++c) {
     const std::size_t size = (c + 1 < batches ? firsts[c + 1] : work.size()) - firsts[c];

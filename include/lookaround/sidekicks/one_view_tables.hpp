@@ -16,6 +16,7 @@
 
 #include "lookaround/core/communicator.hpp"
 #include "lookaround/core/parallel.hpp"
+#include "lookaround/core/piece_buffer.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/training/progress.hpp"
 #include "lookaround/viewgrid/transforms.hpp"
@@ -189,22 +190,15 @@ OneViewTables<G> compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
   // start at k * V * V in it and truncating it leaves the table.
   const std::size_t per_chunk = std::max<std::size_t>(1, o.batch_rows / G::views);
   const std::size_t chunks = (count + per_chunk - 1) / per_chunk, stride = per_chunk * VV;
-  Communicator& comm = o.communicator ? *o.communicator : local_communicator();
-  const auto range = comm.range(chunks);
-  const std::size_t first = range.first, last = range.second;
-  std::vector<float> all(chunks * stride), own;
-  float* mine = all.data() + first * stride;  // one process: straight into the table
-  if (comm.size() > 1) {
-    own.resize((last - first) * stride);
-    mine = own.data();
-  }
+  PieceBuffer<float> buffer(o.communicator, chunks, stride);
+  const std::size_t first = buffer.first(), last = buffer.last();
   const std::size_t begin = first * per_chunk, end = std::min(count, last * per_chunk);
   const training::Progress progress(o.label, 1, false);  // its clock
   const bool tty = training::stderr_is_terminal();
   int last_decile = -1;
   for (std::size_t c = first; c < last; ++c) {
     const std::size_t lo = c * per_chunk, hi = std::min(count, lo + per_chunk);
-    detail::one_view_chunk(model, viewgrids, mean, lo, hi, mine + (c - first) * stride);
+    detail::one_view_chunk(model, viewgrids, mean, lo, hi, buffer.piece(c));
     if (o.progress) {  // this process's viewgrids
       const std::size_t done = hi - begin, total = end - begin;
       const double s = progress.seconds();
@@ -221,7 +215,7 @@ OneViewTables<G> compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
       }
     }
   }
-  if (comm.size() > 1) comm.all_gather(std::span<const float>(own), std::span<float>(all), chunks);
+  std::vector<float> all = std::move(buffer).gather();
   all.resize(count * VV);
   tables.view_error = std::move(all);
   tables.validate("compute_one_view_tables");

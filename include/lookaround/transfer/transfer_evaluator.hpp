@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "lookaround/core/communicator.hpp"
+#include "lookaround/core/piece_buffer.hpp"
 #include "lookaround/rollout/episode_work.hpp"
 #include "lookaround/rollout/rollout.hpp"
 #include "lookaround/transfer/pose_estimation.hpp"
@@ -111,26 +112,19 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   Communicator* comm = o.communicator;
   std::size_t batches = 0;
   work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch&) { ++batches; });
-  const auto range = comm ? comm->range(batches) : std::pair<std::size_t, std::size_t>{0, batches};
-  const std::size_t lo = range.first, hi = range.second;
   const std::size_t per = tasks.size() + (o.pose ? 2 : 0), stride = o.batch_size * per;
-  std::vector<double> all(batches * stride), own;
-  double* mine = all.data() + lo * stride;  // one process: straight into `all`
-  if (comm && comm->size() > 1) {
-    own.resize((hi - lo) * stride);
-    mine = own.data();
-  }
+  PieceBuffer<double> buffer(comm, batches, stride);
   nn::Tensor<S> out, targets;
   std::size_t index = 0;
   work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch& b) {
     const std::size_t c = index++;
-    if (c < lo || c >= hi) return;
+    if (!buffer.owns(c)) return;
     const auto batch = preprocess<S>(test.viewgrids.select(b.items), mean);
     Env env(batch);
     env.reset(b.starts);  // every_start: no batch draws its start views
     Rng own_rng = comm ? derived_rng(o.seed, c) : Rng(0);
     ep.run(agent, env, policy, comm ? own_rng : rng, ro);
-    double* values = mine + (c - lo) * stride;
+    double* values = buffer.piece(c);
     for (std::size_t j = 0; task && j < tasks.size(); ++j) {
       task->outputs(tasks[j], T, ep.state(T - 1), out);
       const auto p = task_predictions(task->tasks()[tasks[j]], out);
@@ -149,8 +143,7 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
     }
     if (o.progress) o.progress(b.first + b.items.size(), episodes);
   });
-  if (comm && comm->size() > 1)
-    comm->all_gather(std::span<const double>(own), std::span<double>(all), batches);
+  const std::vector<double> all = std::move(buffer).gather();
   // Every process rebuilds the episodes' lists in episode order (a short batch's padding is
   // never read), so every process throws alike on a non-finite pose error.
   std::vector<std::vector<float>> predicted(tasks.size()), truth(tasks.size());
