@@ -96,6 +96,17 @@ if(LOOKAROUND_WITH_SAFETENSORS)
   target_link_libraries(lookaround_safetensors INTERFACE lookaround nlohmann_json::nlohmann_json)
 endif()
 
+# The experiment's flags (adapters/cli11.hpp) through CLI11 (Debian's libcli11-dev,
+# header-only); ON by default when it is found. The example programs need it.
+find_package(CLI11 CONFIG QUIET)
+option(LOOKAROUND_WITH_CLI11 "Build and test the CLI11 flags adapter" ${CLI11_FOUND})
+if(LOOKAROUND_WITH_CLI11)
+  find_package(CLI11 CONFIG REQUIRED)
+  add_library(lookaround_cli11 INTERFACE)
+  add_library(lookaround::cli11 ALIAS lookaround_cli11)
+  target_link_libraries(lookaround_cli11 INTERFACE lookaround CLI11::CLI11)
+endif()
+
 # PNG/JPEG out (io/png.hpp) through Debian's libstb, which ships the stb implementations
 # compiled: consumers include the headers and link the library, never defining
 # STB_*_IMPLEMENTATION. PNG/JPEG in (io/image_decoder.hpp) through libpng and libjpeg-turbo,

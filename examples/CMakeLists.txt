@@ -5,12 +5,11 @@ lookaround_warnings(lookaround_env_demo)
 install(TARGETS lookaround_env_demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The paper's main experiment, end to end on procedural data (or a dataset file); flags through
-# CLI11 (Debian's header-only libcli11-dev).
-find_package(CLI11 CONFIG QUIET)
-if(TARGET lookaround::stb AND TARGET CLI11::CLI11)
+# the CLI11 adapter (Debian's header-only libcli11-dev).
+if(TARGET lookaround::stb AND TARGET lookaround::cli11)
   foreach(example sun360 modelnet)
     add_executable(lookaround_${example} ${example}/main.cpp)
-    target_link_libraries(lookaround_${example} PRIVATE lookaround::lookaround lookaround::stb CLI11::CLI11)
+    target_link_libraries(lookaround_${example} PRIVATE lookaround::lookaround lookaround::stb lookaround::cli11)
     if(TARGET lookaround::safetensors)
       target_link_libraries(lookaround_${example} PRIVATE lookaround::safetensors)
       target_compile_definitions(lookaround_${example} PRIVATE LOOKAROUND_HAVE_SAFETENSORS)

@@ -16,6 +16,9 @@ set(cases
     "--glimpses|65|--glimpses must lie in 2 to 64"
     "--eval-glimpses|3|--eval-glimpses must lie in T = 4 to 64, got 3"
     "--eval-starts|half|--eval-starts must be one of every, avg, random, centre, adversarial"
+    "--advantage|best|--advantage must be critic, average, gae or monte-carlo, got 'best'"
+    "--gae-lambda|0.5|--gae-lambda needs --advantage gae"
+    "--seeds|0|--seeds must lie in 1 to 100, got 0"
     "--no-such-flag|1|no-such-flag")
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" parts "${case}")
@@ -38,13 +41,14 @@ endforeach()
 # --help names every sidekick setting and switch, the switches with their published names.
 execute_process(COMMAND ${PROGRAM} --help RESULT_VARIABLE rc OUTPUT_VARIABLE help)
 foreach(flag reward-bonus reward-decay-every demo-start demo-drop-every glimpses eval-glimpses
-             eval-starts no-act-elevation no-act-time)
+             eval-starts no-act-elevation no-act-time advantage gae-lambda rnd-rewards seeds)
   if(NOT rc EQUAL 0 OR NOT help MATCHES "--${flag} ")
     message(FATAL_ERROR "--help (exit ${rc}) does not list --${flag}:\n${help}")
   endif()
 endforeach()
 foreach(published "published --T" "published eval.py --T" "published --start_view"
-                  "published --actOnElev False" "published --actOnTime False")
+                  "published --actOnElev False" "published --actOnTime False"
+                  "published --baselineType")
   string(FIND "${help}" "${published}" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "--help does not name '${published}':\n${help}")

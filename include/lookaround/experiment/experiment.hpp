@@ -81,7 +81,8 @@ class Experiment {
     if (s_.sidekicks && comm_->root()) {
       std::printf("\nepochs to reach lookaround's final validation error (of %d):",
                   learned_epochs());
-      for (const std::string& m : {spl_reward, spl_demo}) {
+      for (const std::string& m : {spl_reward, spl_demo, rnd_rewards}) {
+        if (m == rnd_rewards && !rnd_rewards_) continue;
         const int e = epochs_to_lookaround(m);
         std::printf(" %s %s", m.c_str(), e > 0 ? std::to_string(e).c_str() : "never");
       }
@@ -197,6 +198,12 @@ class Experiment {
     train_learned(data, spl_reward, *spl_reward_,
                   sidekicks::RewardSidekick<G>::from_tables(tables, s_.reward_sidekick),
                   training::NoImitation{});
+    if (s_.rnd_rewards) {
+      rnd_rewards_.emplace(s_.model);
+      train_learned(data, rnd_rewards, *rnd_rewards_,
+                    sidekicks::RewardSidekick<G>::uniform_from_tables(tables, s_.reward_sidekick),
+                    training::NoImitation{});
+    }
     const auto d = demonstration_schedule();
     if (s_.train.progress)
       std::fprintf(stderr, "%s: t_sup %d in its first epoch, one less every %d epoch(s)\n",
@@ -263,6 +270,8 @@ class Experiment {
   /// The lookaround+spl models, null until train_sidekicks() ran.
   Model* spl_reward_model() { return spl_reward_ ? &*spl_reward_ : nullptr; }
   Model* spl_demo_model() { return spl_demo_ ? &*spl_demo_ : nullptr; }
+  /// lookaround+rnd-rewards' model, null unless settings.rnd_rewards and train_sidekicks() ran.
+  Model* rnd_rewards_model() { return rnd_rewards_ ? &*rnd_rewards_ : nullptr; }
   /// Wall-clock seconds per stage (a resumed stage: the seconds it took when it ran).
   const std::map<std::string, double>& seconds() const { return seconds_; }
   const ExperimentSettings& settings() const { return s_; }
@@ -377,7 +386,7 @@ class Experiment {
 
   ExperimentSettings s_;
   Model one_view_, rnd_, lookaround_;
-  std::optional<Model> spl_reward_, spl_demo_;
+  std::optional<Model> spl_reward_, spl_demo_, rnd_rewards_;
   std::map<std::string, Model> baselines_;  ///< the heuristics' own models, by row name
   int branch_epochs_ = 0;  ///< epochs of the rnd-actions checkpoint the learned methods start from
   std::vector<double> rnd_curve_;

@@ -14,6 +14,8 @@ namespace lookaround::experiment {
 
 inline const std::string spl_reward = "lookaround+spl-reward";
 inline const std::string spl_demo = "lookaround+spl-demo";
+/// The reward sidekick's control: its bonus spread evenly over every view.
+inline const std::string rnd_rewards = "lookaround+rnd-rewards";
 
 /// The heuristic baselines in table order, each with its policy: f(row name, policy).
 template <ViewgridGeometry G, class F>

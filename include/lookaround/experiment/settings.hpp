@@ -81,6 +81,9 @@ struct ExperimentSettings {
   std::size_t max_test_items = 0;
   int episode_pictures = 4;
   bool sidekicks = true;  ///< also train lookaround+spl with each sidekick
+  /// Also train lookaround+rnd-rewards (needs sidekicks): the reward sidekick's control, its
+  /// bonus spread evenly over every view (sidekicks::RewardSidekick::uniform_from_tables).
+  bool rnd_rewards = false;
   /// On: large-action, peek-saliency and horizon-sweep each train their own model end to end with
   /// their own motions (as rnd-actions does with random ones, and the published code's
   /// demo-actions with the demonstrations), so no baseline is judged on a model that never saw its

@@ -1,0 +1,112 @@
+#include <catch2/catch.hpp>
+#include <lookaround/adapters/cli11.hpp>
+
+using namespace lookaround;
+
+namespace cli11_test {
+using experiment::ExperimentSettings;
+
+ExperimentSettings quick_settings() {
+  ExperimentSettings q;
+  q.train.batch_size = 16;
+  q.one_view_epochs = 1;
+  q.rnd_epochs = 1;
+  q.lookaround_epochs = 1;
+  return q;
+}
+
+// The settings a command line gives (after the program name).
+ExperimentSettings parse(const std::string& line, int* seeds = nullptr) {
+  CLI::App app("test", "test");
+  adapters::ExperimentFlags flags(app, ExperimentSettings{}, quick_settings());
+  app.parse(line);
+  if (seeds) *seeds = flags.seeds();
+  return flags.settings();
+}
+
+std::string error_of(const std::string& line) {
+  try {
+    parse(line);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace cli11_test
+
+using namespace cli11_test;
+
+TEST_CASE("cli11: no flags give the defaults, --quick the quick settings", "[cli11]") {
+  const ExperimentSettings d;
+  const auto s = parse("");
+  CHECK(s.train.seed == d.train.seed);
+  CHECK(s.train.episode_length == d.train.episode_length);
+  CHECK(s.train.batch_size == d.train.batch_size);
+  CHECK(s.one_view_epochs == d.one_view_epochs);
+  CHECK(s.train.lr == d.train.lr);
+  CHECK(s.train.loss.advantage == training::Advantage::published);
+  CHECK(s.train.memory_forget_bias == d.train.memory_forget_bias);
+  CHECK_FALSE(s.rnd_rewards);
+  CHECK(s.sidekicks);
+  CHECK(s.out == d.out);
+  const auto q = parse("--quick --seed 7 --rnd-epochs 3");
+  CHECK(q.train.batch_size == 16);
+  CHECK(q.one_view_epochs == 1);
+  CHECK(q.rnd_epochs == 3);  // a flag wins over --quick
+  CHECK(q.train.seed == 7);
+}
+
+TEST_CASE("cli11: the baseline of the policy gradient (published --baselineType)", "[cli11]") {
+  CHECK(parse("--advantage average").train.loss.advantage == training::Advantage::average);
+  CHECK(parse("--advantage monte-carlo").train.loss.advantage == training::Advantage::monte_carlo);
+  const auto g = parse("--advantage gae --gae-lambda 0.5");
+  CHECK(g.train.loss.advantage == training::Advantage::gae);
+  CHECK(g.train.loss.gae_lambda == 0.5);
+  CHECK(error_of("--advantage best").find("--advantage must be critic, average, gae") !=
+        std::string::npos);
+  CHECK(error_of("--gae-lambda 0.5").find("--gae-lambda needs --advantage gae") !=
+        std::string::npos);
+  CHECK(error_of("--advantage gae --gae-lambda 1.5").find("--gae-lambda must lie in 0 to 1") !=
+        std::string::npos);
+  for (const auto a : {training::Advantage::published, training::Advantage::average,
+                       training::Advantage::gae, training::Advantage::monte_carlo})
+    CHECK(adapters::ExperimentFlags::parse_advantage(
+              adapters::ExperimentFlags::advantage_name(a)) == a);
+}
+
+TEST_CASE("cli11: method rows and seeds", "[cli11]") {
+  CHECK(parse("--rnd-rewards").rnd_rewards);
+  CHECK(error_of("--rnd-rewards --no-sidekicks").find("--rnd-rewards") != std::string::npos);
+  int seeds = 0;
+  parse("--seeds 3", &seeds);
+  CHECK(seeds == 3);
+  CHECK(error_of("--seeds 0").empty());  // settings() does not read it
+  CLI::App app("test", "test");
+  adapters::ExperimentFlags flags(app, ExperimentSettings{}, quick_settings());
+  app.parse(std::string("--seeds 0"));
+  CHECK_THROWS_WITH(flags.seeds(), Catch::Contains("--seeds must lie in 1 to 100, got 0"));
+}
+
+TEST_CASE("cli11: bad values name their flag", "[cli11]") {
+  CHECK(error_of("--glimpses 1") == "--glimpses must lie in 2 to 64, got 1");
+  CHECK(error_of("--demo-start 4") == "--demo-start must lie in 0 to T - 1 = 3, got 4");
+  CHECK(error_of("--glimpses 6 --demo-start 4").empty());  // T - 1 follows --glimpses
+  CHECK(error_of("--lr fast") == "--lr needs a number, got 'fast'");
+  CHECK(error_of("--eval-glimpses 3") == "--eval-glimpses must lie in T = 4 to 64, got 3");
+  CHECK(error_of("--rnd-epochs -1").find("--rnd-epochs must lie in 0 to") == 0);
+  CHECK(error_of("--micro-batches 5").find("micro_batches") != std::string::npos);
+}
+
+TEST_CASE("cli11: --help names every switch's published flag", "[cli11]") {
+  CLI::App app("test", "test");
+  adapters::ExperimentFlags flags(app, ExperimentSettings{}, quick_settings());
+  const std::string help = app.help();
+  for (const char* published :
+       {"published --T)", "published --start_view", "published --actOnElev False",
+        "published --actOnTime False", "published --baselineType", "published --lambda_entropy",
+        "published --reward_scale_expert", "published --T_sup", "published --greedy"})
+    CHECK_THAT(help, Catch::Contains(published));
+  for (const char* flag : {"--advantage", "--gae-lambda", "--rnd-rewards", "--seeds", "--glimpses",
+                           "--eval-glimpses", "--eval-starts"})
+    CHECK_THAT(help, Catch::Contains(flag));
+}
