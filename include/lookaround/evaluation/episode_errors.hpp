@@ -21,6 +21,10 @@ struct EpisodeErrors {
   int starts = 0;    ///< start views per viewgrid (N*M under the paper's protocol)
   int glimpses = 0;  ///< T
   std::vector<double> values;
+  /// What each episode did, when the evaluator recorded it (else empty): its start view as
+  /// e * M + a, and its T - 1 actions (indices of the action space), episode after episode.
+  std::vector<int> start_views;
+  std::vector<int> actions;
 
   EpisodeErrors() = default;
   EpisodeErrors(std::size_t n, int s, int t)
@@ -37,6 +41,8 @@ struct EpisodeErrors {
   }
   double& at(std::size_t v, int s, int t) { return values[index(v, s, t)]; }
   double at(std::size_t v, int s, int t) const { return values[index(v, s, t)]; }
+  /// Episode (v, s)'s row in start_views, and its first action in actions.
+  std::size_t episode(std::size_t v, int s) const { return index(v, s, 0) / glimpses; }
 };
 
 /// One method's summary, errors x 1000 as the paper reports them. Each mean has its standard

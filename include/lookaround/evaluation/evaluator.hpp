@@ -89,7 +89,9 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   work.for_each_batch(options.batch_size,
                       [&](const rollout::WorkBatch& b) { firsts.push_back(b.first); });
   const std::size_t batches = firsts.size();
-  const std::size_t stride = options.batch_size * static_cast<std::size_t>(T);
+  // Row r of a piece: T errors, the start view, T - 1 actions (exact in a double).
+  const auto row = static_cast<std::size_t>(2 * T);
+  const std::size_t stride = options.batch_size * row;
   PieceBuffer<double> buffer(comm, batches, stride);
   std::size_t index = 0;
   work.for_each_batch(options.batch_size, [&](const rollout::WorkBatch& b) {
@@ -105,21 +107,34 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
       env.reset(b.starts);
     episode.run(model, env, policy, draws, ro);
     double* values = buffer.piece(c);
-    for (std::size_t r = 0; r < b.items.size(); ++r)
+    for (std::size_t r = 0; r < b.items.size(); ++r) {
+      double* out = values + r * row;
       for (int t = 0; t < T; ++t)
-        values[r * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)] = static_cast<double>(
+        out[t] = static_cast<double>(
             episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(r), 0));
+      const GridPosition start = env.start(r);
+      out[T] = start.elevation * G::azimuths + start.azimuth;
+      for (int t = 0; t + 1 < T; ++t)
+        out[T + 1 + t] = episode.actions[static_cast<std::size_t>(t)][r];
+    }
     if (options.progress) options.progress(b.first + b.items.size(), work.size());
   });
   const std::vector<double> all = std::move(buffer).gather();
+  errors.start_views.assign(errors.viewgrids * static_cast<std::size_t>(per), 0);
+  errors.actions.assign(errors.start_views.size() * static_cast<std::size_t>(T - 1), 0);
   // Row r of batch c is episode firsts[c] + r; a short batch's padding is never read.
   for (std::size_t c = 0; c < batches; ++c) {
     const std::size_t size = (c + 1 < batches ? firsts[c + 1] : work.size()) - firsts[c];
     for (std::size_t r = 0; r < size; ++r) {
       const auto [v, slot] = start_view_episode(options.starts, firsts[c] + r, n, per);
+      const double* in = all.data() + c * stride + r * row;
+      const std::size_t k = errors.episode(v, slot);
+      errors.start_views[k] = static_cast<int>(in[T]);
+      for (int t = 0; t + 1 < T; ++t)
+        errors.actions[k * static_cast<std::size_t>(T - 1) + static_cast<std::size_t>(t)] =
+            static_cast<int>(in[T + 1 + t]);
       for (int t = 0; t < T; ++t) {
-        const double e =
-            all[c * stride + r * static_cast<std::size_t>(T) + static_cast<std::size_t>(t)];
+        const double e = in[t];
         if (!std::isfinite(e))
           throw std::runtime_error("evaluate: the model's error is " + std::to_string(e) +
                                    " on viewgrid " + std::to_string(v));

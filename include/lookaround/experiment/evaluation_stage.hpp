@@ -1,7 +1,7 @@
 // The experiment's evaluation stage: every method on the test viewgrids from every start view
 // (the paper's table; or settings.eval_starts' start views, for settings.eval_glimpses glimpses),
-// printed and written to results.json, results.csv, error_vs_glimpse.png and episode_*.png in the
-// run folder.
+// printed and written to results.json, results.csv, trajectories.json, error_vs_glimpse.png and
+// episode_*.png in the run folder.
 #pragma once
 
 #include <cstdio>
@@ -13,6 +13,7 @@
 #include "lookaround/evaluation/error_plot.hpp"
 #include "lookaround/evaluation/evaluator.hpp"
 #include "lookaround/evaluation/results.hpp"
+#include "lookaround/evaluation/trajectories.hpp"
 #include "lookaround/experiment/methods.hpp"
 #include "lookaround/policies/learned_policy.hpp"
 #include "lookaround/policies/random_policy.hpp"
@@ -33,32 +34,42 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
   auto one = eo;
   one.episode_length = 1;
   evaluation::Results r;
+  evaluation::MethodEpisodes episodes;  // every episode, for trajectories.json
   auto run = [&](const std::string& name, auto&& f) {
-    const double sec = timed([&] { r.set(name, f()); });
+    const double sec = timed([&] {
+      episodes.emplace_back(name, f());
+      r.set(name, evaluation::summarize(episodes.back().second));
+    });
     if (s.train.progress) std::fprintf(stderr, "evaluated %-14s in %.0f s\n", name.c_str(), sec);
   };
   run("one-view", [&] {
-    return evaluation::evaluate(ex.one_view(), test, mean, policies::RandomPolicy{}, one);
+    return evaluation::evaluate_errors(ex.one_view(), test, mean, policies::RandomPolicy{}, one);
   });
   run("rnd-actions", [&] {
-    return evaluation::evaluate(ex.rnd_actions(), test, mean, policies::RandomPolicy{}, eo);
+    return evaluation::evaluate_errors(ex.rnd_actions(), test, mean, policies::RandomPolicy{}, eo);
   });
   for_each_heuristic<G>(mean, [&](const std::string& name, auto policy) {
-    run(name, [&] { return evaluation::evaluate(ex.baseline(name), test, mean, policy, eo); });
+    run(name,
+        [&] { return evaluation::evaluate_errors(ex.baseline(name), test, mean, policy, eo); });
   });
   policies::LearnedPolicy learned;
   learned.greedy = s.greedy;
-  run("lookaround", [&] { return evaluation::evaluate(ex.lookaround(), test, mean, learned, eo); });
+  run("lookaround",
+      [&] { return evaluation::evaluate_errors(ex.lookaround(), test, mean, learned, eo); });
   if (auto* m = ex.spl_reward_model())
-    run(spl_reward, [&] { return evaluation::evaluate(*m, test, mean, learned, eo); });
+    run(spl_reward, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
   if (auto* m = ex.spl_demo_model())
-    run(spl_demo, [&] { return evaluation::evaluate(*m, test, mean, learned, eo); });
+    run(spl_demo, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
+  if (auto* m = ex.rnd_rewards_model())
+    run(rnd_rewards, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
 
   if (!ex.communicator().root()) return r;  // rank 0 alone prints and writes
   evaluation::print_table(std::cout, r);
   evaluation::write_json(s.out / "results.json", r);
   evaluation::write_csv(s.out / "results.csv", r);
   evaluation::write_error_plot(s.out / "error_vs_glimpse.png", r);
+  evaluation::write_trajectories<G, typename Ex::Model::actions>(s.out / "trajectories.json",
+                                                                 episodes);
   // Episode pictures (Fig. 4): the first few test viewgrids from a horizon start.
   std::vector<std::size_t> items;
   std::vector<GridPosition> starts;
