@@ -10,7 +10,7 @@
 #include <lookaround/adapters/cli11.hpp>
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/data/native_format.hpp>
-#include <lookaround/evaluation/seed_summary.hpp>
+#include <lookaround/evaluation/multi_run.hpp>
 #include <lookaround/experiment/experiment.hpp>
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
 #include <lookaround/adapters/model_weights.hpp>
@@ -168,6 +168,31 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       std::printf("\nrun folder: %s\n", s.out.string().c_str());
       return r;
     };
+    const std::vector<int> budgets = flags.budgets();
+    if (!budgets.empty()) {  // Fig. S4: one run per budget, the first one's one-view shared
+      std::vector<std::pair<int, evaluation::Results>> runs;
+      const int longest = *std::max_element(budgets.begin(), budgets.end());
+      for (int T : budgets) {
+        ExperimentSettings one = s;
+        one.train.episode_length = T;
+        one.eval_glimpses = std::max(s.eval_glimpses, longest);
+        if (s.demo_start > T - 1) one.demo_start = -1;
+        one.out = s.out / ("T" + std::to_string(T));
+        if (!runs.empty()) one.one_view_from = s.out / ("T" + std::to_string(budgets.front()));
+        runs.emplace_back(T, run_one(one));
+      }
+#ifdef LOOKAROUND_HAVE_MPI
+      if (!world.root()) return 0;
+#endif
+      const auto table = evaluation::budget_results(runs, {"rnd-actions", "lookaround"});
+      std::ofstream(s.out / "budgets.md") << evaluation::markdown_table(table);
+      evaluation::write_json(s.out / "budgets.json", table);
+      evaluation::write_error_plot(s.out / "budgets.png", table);
+      std::printf("\nerror after each glimpse per trained T (%s/budgets.md):\n",
+                  s.out.string().c_str());
+      evaluation::print_table(std::cout, table);
+      return 0;
+    }
     if (seeds == 1) {
       run_one(s);
       return 0;

@@ -87,6 +87,23 @@ TEST_CASE("cli11: method rows and seeds", "[cli11]") {
   CHECK_THROWS_WITH(flags.seeds(), Catch::Contains("--seeds must lie in 1 to 100, got 0"));
 }
 
+TEST_CASE("cli11: --budgets lists Fig. S4's budgets", "[cli11]") {
+  const auto budgets = [](const std::string& line) {
+    CLI::App app("test", "test");
+    adapters::ExperimentFlags flags(app, ExperimentSettings{}, quick_settings());
+    app.parse(line);
+    return flags.budgets();
+  };
+  CHECK(budgets("").empty());
+  CHECK(budgets("--budgets 4,6,8") == std::vector<int>{4, 6, 8});
+  CHECK(budgets("--budgets 8") == std::vector<int>{8});
+  CHECK_THROWS_WITH(budgets("--budgets 4,1"), "--budgets must lie in 2 to 64, got 1");
+  CHECK_THROWS_WITH(budgets("--budgets 4,x"), "--budgets needs an integer, got 'x'");
+  CHECK_THROWS_WITH(budgets("--budgets 4,4"), "--budgets names T = 4 twice");
+  CHECK_THROWS_WITH(budgets("--budgets 4,6 --glimpses 6"), Catch::Contains("drop --glimpses"));
+  CHECK_THROWS_WITH(budgets("--budgets 4,6 --seeds 2"), Catch::Contains("do not combine"));
+}
+
 TEST_CASE("cli11: bad values name their flag", "[cli11]") {
   CHECK(error_of("--glimpses 1") == "--glimpses must lie in 2 to 64, got 1");
   CHECK(error_of("--demo-start 4") == "--demo-start must lie in 0 to T - 1 = 3, got 4");
@@ -106,7 +123,7 @@ TEST_CASE("cli11: --help names every switch's published flag", "[cli11]") {
         "published --actOnTime False", "published --baselineType", "published --lambda_entropy",
         "published --reward_scale_expert", "published --T_sup", "published --greedy"})
     CHECK_THAT(help, Catch::Contains(published));
-  for (const char* flag : {"--advantage", "--gae-lambda", "--rnd-rewards", "--seeds", "--glimpses",
-                           "--eval-glimpses", "--eval-starts"})
+  for (const char* flag : {"--advantage", "--gae-lambda", "--rnd-rewards", "--seeds", "--budgets",
+                           "--glimpses", "--eval-glimpses", "--eval-starts"})
     CHECK_THAT(help, Catch::Contains(flag));
 }

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <lookaround/evaluation/evaluator.hpp>
-#include <lookaround/evaluation/seed_summary.hpp>
+#include <lookaround/evaluation/multi_run.hpp>
 #include <lookaround/evaluation/trajectories.hpp>
 #include <random>
 #include <sstream>

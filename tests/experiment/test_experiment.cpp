@@ -80,18 +80,22 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
   s.rnd_epochs = 2;
   s.lookaround_epochs = 2;
   s.warmup_epochs = 1;
+  s.rnd_rewards = true;  // the reward sidekick's control as a row
   std::string first_json, first_curves;
   std::map<std::string, double> first_seconds;
   {
     experiment::Experiment<XG> ex(s);
     const auto r = ex.run(data, test);
-    CHECK(r.names().size() == 8);  // one-view, rnd-actions, three heuristics, three learned
+    // one-view, rnd-actions, three heuristics, lookaround, two sidekicks, rnd-rewards
+    REQUIRE(r.names().size() == 9);
+    CHECK(r.names().back() == "lookaround+rnd-rewards");
     first_json = slurp(dir / "results.json");
     first_curves = slurp(dir / "convergence.csv");
     first_seconds = ex.seconds();
     for (const char* f :
          {"one_view.done", "rnd_actions.done", "lookaround.done", "lookaround_spl_reward.done",
-          "lookaround_spl_demo.done", "branch.ckpt", "episode_0.png", "results.csv"})
+          "lookaround_spl_demo.done", "lookaround_rnd_rewards.done", "branch.ckpt", "episode_0.png",
+          "results.csv", "trajectories.json"})
       CHECK(std::filesystem::exists(dir / f));
     CHECK(ex.learned_epochs() == 2);
   }
@@ -142,5 +146,32 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
   const std::string json = slurp(dir / "results.json");
   CHECK(json.find("\"lookaround\": {") != std::string::npos);
   CHECK(json.find("\"average_sem\": ") != std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a run loads another run's one-view stage instead of training its own") {
+  const auto dir = std::filesystem::temp_directory_path() / "lookaround_shared_one_view";
+  std::filesystem::remove_all(dir);
+  Dataset<XG> data;
+  data.train = tiny_split(8, 1);
+  data.val = tiny_split(4, 2);
+  const auto test = tiny_split(2, 3).viewgrids;
+  auto s = tiny_settings("first", dir / "T3");
+  s.train.episode_length = 3;
+  s.sidekicks = false;
+  s.one_view_from = dir / "none";
+  CHECK_THROWS_WITH(experiment::Experiment<XG>(s).run(data, test),
+                    Catch::Contains("no finished one-view stage in"));
+  s.one_view_from.clear();
+  const auto first = experiment::Experiment<XG>(s).run(data, test);
+  auto t = tiny_settings("second", dir / "T4");
+  t.sidekicks = false;
+  t.train.seed = 99;  // its own draw would differ
+  t.one_view_from = dir / "T3";
+  experiment::Experiment<XG> second(t);
+  const auto r = second.run(data, test);
+  CHECK_FALSE(std::filesystem::exists(dir / "T4" / "one_view.done"));
+  CHECK(second.seconds().at("one-view") == 0);
+  CHECK(r.at("one-view").average == first.at("one-view").average);
   std::filesystem::remove_all(dir);
 }

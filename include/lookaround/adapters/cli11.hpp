@@ -5,11 +5,14 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "lookaround/evaluation/results.hpp"
 #include "lookaround/experiment/settings.hpp"
@@ -76,6 +79,27 @@ class ExperimentFlags {
   bool quick() const { return on("quick"); }
   /// --seeds: how many runs of consecutive seeds the program makes (1: one run).
   int seeds() const { return flag_values::integer_in("seeds", value("seeds"), 1, 100); }
+
+  /// --budgets: the glimpse budgets T of Fig. S4's runs, in the order given (empty: one run).
+  std::vector<int> budgets() const {
+    std::vector<int> out;
+    std::stringstream list(value("budgets"));
+    for (std::string item; std::getline(list, item, ',');) {
+      const int T = flag_values::integer_in("budgets", item, 2, 64);
+      if (std::find(out.begin(), out.end(), T) != out.end())
+        throw std::invalid_argument("--budgets names T = " + item + " twice");
+      out.push_back(T);
+    }
+    if (!value("budgets").empty() && out.empty())
+      throw std::invalid_argument("--budgets needs a list such as 4,6,8");
+    if (!out.empty() && given("glimpses"))
+      throw std::invalid_argument("--budgets sets T of each run: drop --glimpses");
+    if (!out.empty() && seeds() > 1)
+      throw std::invalid_argument(
+          "--budgets and --seeds K > 1 do not combine: run each budget "
+          "with --seeds instead");
+    return out;
+  }
 
   /// The settings the parsed flags select, from `quick` under --quick, else `full`. Throws
   /// std::invalid_argument naming the flag of a bad value, before any work starts.
@@ -193,6 +217,11 @@ class ExperimentFlags {
            "runs of seeds S, S+1, ..., S+K-1, each in <out>/seed_<s>, then seeds.md and "
            "seeds.json: mean and standard deviation over the runs per method (the paper "
            "averages three)");
+    option("budgets", "",
+           "Fig. S4: one run per glimpse budget T of this list (e.g. 4,6,8), each in <out>/T<T> "
+           "and tested for the largest T (or --eval-glimpses), the one-view stage trained once; "
+           "then budgets.md, budgets.json and budgets.png: each method's error after every "
+           "glimpse per trained T");
     option("glimpses", std::to_string(tr.episode_length),
            "T, the glimpse budget the methods train for, 2 to 64 (published --T); the sidekicks' "
            "schedules and the transfer tasks follow it");

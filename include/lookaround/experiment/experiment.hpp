@@ -99,6 +99,16 @@ class Experiment {
 
   /// Phase 1: the one-view model (T = 1, reconstruction only).
   void train_one_view(const Dataset<G>& data) {
+    if (!s_.one_view_from.empty()) {
+      const fs::path done = s_.one_view_from / "one_view.done";
+      const auto rec = read_stage_record(done);
+      if (!rec || rec->checkpoint.empty())
+        throw std::runtime_error("Experiment: one_view_from: no finished one-view stage in " +
+                                 s_.one_view_from.string() + " (" + done.string() + ")");
+      model::load_weights(one_view_, s_.one_view_from / rec->checkpoint);
+      seconds_["one-view"] = 0;
+      return;
+    }
     stage(
         "one-view", "one_view", one_view_,
         [&](StageRecord& rec) {

@@ -57,6 +57,9 @@ struct ExperimentSettings {
   bool resume = false;
   /// A checkpoint (model/model_io.hpp) the one-view stage starts from instead of a random draw.
   fs::path init_from;
+  /// A run folder whose finished one-view stage this run loads instead of training its own
+  /// (runs that differ only after phase 1, e.g. Fig. S4's budgets, share it).
+  fs::path one_view_from;
 
   /// Phase 2 as the learned methods train it: T, batch, rates, loss, validation, the memory's
   /// forget bias, start elevations, seed and progress. Each stage copies it and sets its own

@@ -1,5 +1,6 @@
-// Results over several seeds (the paper averages three runs): each method's mean and sample
-// standard deviation of its average and adversarial errors, as a table, seeds.md and seeds.json.
+// Results over several runs: over seeds (the paper averages three), each method's mean and sample
+// standard deviation (seeds.md, seeds.json); over budgets T (Fig. S4), one table of the methods'
+// errors after each glimpse per trained T.
 #pragma once
 
 #include <algorithm>
@@ -112,6 +113,20 @@ inline void write_seed_summary(const std::filesystem::path& dir, const SeedRuns&
   js << "}}\n";
   if (!js)
     throw std::runtime_error("write_seed_summary: cannot write " + (dir / "seeds.json").string());
+}
+
+/// Fig. S4's table: each run's `methods` (those it has) as rows "<method> T=<T>", in run order,
+/// after the first run's `first` row (e.g. one-view, the same in every run of a shared stage).
+inline Results budget_results(const std::vector<std::pair<int, Results>>& runs,
+                              const std::vector<std::string>& methods,
+                              const std::string& first = "one-view") {
+  Results out;
+  if (!runs.empty() && runs.front().second.contains(first))
+    out.set(first, runs.front().second.at(first));
+  for (const auto& m : methods)
+    for (const auto& [T, r] : runs)
+      if (r.contains(m)) out.set(m + " T=" + std::to_string(T), r.at(m));
+  return out;
 }
 
 }  // namespace lookaround::evaluation
