@@ -25,7 +25,20 @@ DatasetSplit<XG> tiny_split(std::size_t n, std::uint64_t seed) {
     s.viewgrids.data()[k] = static_cast<std::uint8_t>(64 + uniform_int(rng, 128));
   return s;
 }
-// The settings both tiny experiments share: one epoch each, small batches, no transfer.
+// 8 training and 4 validation viewgrids.
+Dataset<XG> tiny_data() {
+  Dataset<XG> data;
+  data.train = tiny_split(8, 1);
+  data.val = tiny_split(4, 2);
+  return data;
+}
+// An empty folder of that name in the temporary directory.
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+// The settings the tiny experiments share: one epoch each, small batches, no transfer.
 experiment::ExperimentSettings tiny_settings(const std::string& name,
                                              const std::filesystem::path& dir) {
   experiment::ExperimentSettings s;
@@ -70,11 +83,8 @@ TEST_CASE("stage records round-trip exactly and reject garbage") {
 }
 
 TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") {
-  const auto dir = std::filesystem::temp_directory_path() / "lookaround_tiny_experiment";
-  std::filesystem::remove_all(dir);
-  Dataset<XG> data;
-  data.train = tiny_split(8, 1);
-  data.val = tiny_split(4, 2);
+  const auto dir = fresh_dir("lookaround_tiny_experiment");
+  const Dataset<XG> data = tiny_data();
   const auto test = tiny_split(2, 3).viewgrids;
   auto s = tiny_settings("tiny", dir);
   s.rnd_epochs = 2;
@@ -112,11 +122,8 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
 }
 
 TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg start views") {
-  const auto dir = std::filesystem::temp_directory_path() / "lookaround_budget_experiment";
-  std::filesystem::remove_all(dir);
-  Dataset<XG> data;
-  data.train = tiny_split(8, 1);
-  data.val = tiny_split(4, 2);
+  const auto dir = fresh_dir("lookaround_budget_experiment");
+  const Dataset<XG> data = tiny_data();
   const auto test = tiny_split(3, 3).viewgrids;
   auto s = tiny_settings("budget", dir);
   s.train.episode_length = 3;
@@ -150,11 +157,8 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
 }
 
 TEST_CASE("a run loads another run's one-view stage instead of training its own") {
-  const auto dir = std::filesystem::temp_directory_path() / "lookaround_shared_one_view";
-  std::filesystem::remove_all(dir);
-  Dataset<XG> data;
-  data.train = tiny_split(8, 1);
-  data.val = tiny_split(4, 2);
+  const auto dir = fresh_dir("lookaround_shared_one_view");
+  const Dataset<XG> data = tiny_data();
   const auto test = tiny_split(2, 3).viewgrids;
   auto s = tiny_settings("first", dir / "T3");
   s.train.episode_length = 3;
