@@ -1,6 +1,8 @@
+#include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>
 #include <lookaround/env/look_around_env.hpp>
+#include <vector>
 
 using namespace lookaround;
 using G = sun360_16;
@@ -96,4 +98,58 @@ TEST_CASE("glimpses of the whole batch, seeded resets, bad input", "[env]") {
   LookAroundEnv<G, A> fresh(grids);
   const std::array<int, 3> ok{0, 0, 0};
   CHECK_THROWS_AS(fresh.step(ok), std::logic_error);
+}
+
+TEST_CASE("unknown elevation: the target is rolled in elevation and azimuth from every start",
+          "[env]") {
+  const auto grids = coded_batch(1);
+  LookAroundEnv<G, A> env(grids);
+  CHECK(env.known_elevation());
+  std::vector<float> t(G::grid_size), back(G::grid_size);
+  for (int e0 = 0; e0 < G::elevations; ++e0)
+    for (int a0 = 0; a0 < G::azimuths; ++a0) {
+      const std::array<GridPosition, 1> start{{{e0, a0}}};
+      env.reset(start);
+      for (const bool known : {true, false}) {
+        env.set_known_elevation(known);
+        env.target(0, t.data());
+        // View (i, j) of the target holds view (e0 + i mod N, a0 + j mod M), or (i, a0 + j mod
+        // M) while the elevation is known.
+        for (int i = 0; i < G::elevations; ++i)
+          for (int j = 0; j < G::azimuths; ++j) {
+            const int e = known ? i : (e0 + i) % G::elevations;
+            const int a = (a0 + j) % G::azimuths;
+            CHECK(t[G::view_index(i, j) * G::view_size + 5] == static_cast<float>(10 * e + a));
+          }
+        env.to_absolute(0, t.data(), back.data());
+        CHECK(std::equal(back.begin(), back.end(), grids.grid(0).data()));
+        // The start view is elevation 0 of the agent's frame only while the elevation is unknown.
+        CHECK(env.proprioception(0).elevation == (known ? e0 : 0));
+        CHECK(env.agent_position(0) == GridPosition{known ? e0 : 0, 0});
+        CHECK(env.visited_in_agent_frame(0, known ? e0 : 0, 0));
+      }
+    }
+}
+
+TEST_CASE("unknown elevation: proprioception and visits follow the start-relative frame", "[env]") {
+  const auto grids = coded_batch(1);
+  LookAroundEnv<G, A> env(grids);
+  env.set_known_elevation(false);
+  const std::array<GridPosition, 1> start{{{2, 6}}};
+  env.reset(start);
+  const std::array<int, 1> up_right{A::index({2, 2})};  // elevation 2 -> 3 (clamped), 6 -> 0
+  env.step(up_right);
+  CHECK(env.position(0) == GridPosition{3, 0});
+  // The realized motion as when the elevation is known; the elevation is 3 - 2 = 1.
+  CHECK(env.proprioception(0) == Proprioception{1, 2, 1});
+  CHECK(env.agent_position(0) == GridPosition{1, 2});
+  const std::array<int, 1> down{A::index({-2, 0})};  // 3 -> 1: agent elevation 1 - 2 = -1 = 3
+  env.step(down);
+  CHECK(env.proprioception(0) == Proprioception{-2, 0, 3});
+  CHECK(env.to_agent_frame(0, {1, 0}) == GridPosition{3, 2});
+  CHECK(env.visited_in_agent_frame(0, 3, 2));
+  CHECK(env.visited_in_agent_frame(0, 1, 2));
+  CHECK_FALSE(env.visited_in_agent_frame(0, 2, 2));
+  // The glimpse is the absolute view, whatever the frame.
+  CHECK(env.glimpse(0)[0] == 10.0f);
 }

@@ -33,3 +33,27 @@ TEST_CASE("save_weights and load_weights round-trip a model and its mean exactly
   CHECK_THROWS(model::load_weights(colour, dir / "a.ckpt"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a checkpoint of unknown elevation loads only into a model of unknown elevation") {
+  const auto dir = std::filesystem::temp_directory_path() / "lookaround_model_io_elev";
+  std::filesystem::create_directories(dir);
+  model::ModelOptions unknown;
+  unknown.known_elevation = false;
+  IoModel known_model, unknown_model(unknown);
+  Rng rng(3);
+  known_model.reset_parameters(rng);
+  unknown_model.reset_parameters(rng);
+  // A default model's checkpoint records nothing new: its metadata is as before the switch.
+  CHECK(model::weights_checkpoint(known_model).meta.empty());
+  model::save_weights(dir / "known.ckpt", known_model);
+  model::save_weights(dir / "unknown.ckpt", unknown_model);
+  IoModel other_known, other_unknown(unknown);
+  CHECK_NOTHROW(model::load_weights(other_known, dir / "known.ckpt"));
+  CHECK_NOTHROW(model::load_weights(other_unknown, dir / "unknown.ckpt"));
+  CHECK(other_unknown.parameters()[0]->value == unknown_model.parameters()[0]->value);
+  CHECK_THROWS_WITH(model::load_weights(other_known, dir / "unknown.ckpt"),
+                    Catch::Contains("known_elevation = false"));
+  CHECK_THROWS_WITH(model::load_weights(other_unknown, dir / "known.ckpt"),
+                    Catch::Contains("known_elevation = true"));
+  std::filesystem::remove_all(dir);
+}

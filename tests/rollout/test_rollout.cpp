@@ -188,3 +188,50 @@ TEST_CASE("the rollout's hooks and random motion take the steps they say") {
   o.glimpses = 0;
   CHECK_THROWS_WITH(r.run(m, env, policy, rng, o), Catch::Contains("glimpses must be >= 1"));
 }
+
+TEST_CASE("a model with unknown elevation rolls its episodes' targets and proprioception") {
+  // Each view holds its own (elevation, azimuth) code, so the targets show the frame.
+  ViewgridBatch<RG, float> coded(2);
+  for (std::size_t i = 0; i < 2; ++i)
+    for (int e = 0; e < RG::elevations; ++e)
+      for (int a = 0; a < RG::azimuths; ++a)
+        coded.view(i, e, a).setConstant(static_cast<float>(10 * e + a));
+  model::ModelOptions mo;
+  mo.known_elevation = false;
+  RModel known = rollout_model(3), unknown(mo);
+  rollout::RolloutOptions o;
+  o.glimpses = 2;
+  policies::RandomPolicy random;
+  rollout::Rollout<RG, paper_actions, float> ep;
+  REnv env(coded);
+  const std::vector<GridPosition> starts{{1, 3}, {0, 1}};
+  for (const bool is_known : {false, true}) {
+    env.reset(starts);
+    Rng rng(4);
+    ep.run(is_known ? known : unknown, env, random, rng, o);
+    CHECK(env.known_elevation() == is_known);
+    for (std::size_t i = 0; i < 2; ++i)
+      for (int e = 0; e < RG::elevations; ++e)
+        for (int a = 0; a < RG::azimuths; ++a) {
+          const int te = is_known ? e : (e + starts[i].elevation) % RG::elevations;
+          const int ta = (a + starts[i].azimuth) % RG::azimuths;
+          CHECK(ep.targets(static_cast<Eigen::Index>(i), RG::view_index(e, a) * RG::view_size) ==
+                static_cast<float>(10 * te + ta));
+        }
+  }
+  // The first glimpse's proprioception shows elevation 0 while it is unknown.
+  env.reset(starts);
+  Rng rng(4);
+  ep.run(unknown, env, random, rng, o);
+  nn::Tensor<float> p;
+  REnv again(coded);
+  again.set_known_elevation(false);
+  again.reset(starts);
+  rollout::proprio_tensor(again, p);
+  CHECK(p(0, 2) == 0.0f);
+  CHECK(p(1, 2) == 0.0f);
+  // A transfer observer must predict in the model's frame.
+  ep.observer = &known;
+  env.reset(starts);
+  CHECK_THROWS_WITH(ep.run(unknown, env, random, rng, o), Catch::Contains("known_elevation"));
+}

@@ -35,7 +35,11 @@ fs::path fresh_dir(const std::string& name) {
 
 TEST_CASE("one-view tables match single-view episodes in absolute coordinates",
           "[sidekicks][tables]") {
-  Model m;
+  // Known elevation, and unknown (each view is then elevation 0 of its own frame).
+  const bool known = GENERATE(true, false);
+  model::ModelOptions mo;
+  mo.known_elevation = known;
+  Model m(mo);
   Rng rng(3);
   m.reset_parameters(rng);
   const auto grids = random_grids(3, 5);
@@ -53,6 +57,7 @@ TEST_CASE("one-view tables match single-view episodes in absolute coordinates",
       const GridPosition start{i / Toy::azimuths, i % Toy::azimuths};
       const auto one = batch.select({k});
       LookAroundEnv<Toy, ToyActions, float> env(one);
+      env.set_known_elevation(known);
       env.reset(std::vector<GridPosition>{start});
       nn::Tensor<float> v(1, Toy::view_size), p, target(1, Toy::grid_size);
       env.glimpses(v.data());
@@ -60,12 +65,14 @@ TEST_CASE("one-view tables match single-view episodes in absolute coordinates",
       env.targets(target.data());
       Model::StepCache c;
       m.step(v, p, 0, m.zero_state(1), c, {true, false, false});
-      INFO("item " << k << " from view " << i);
+      INFO("item " << k << " from view " << i << (known ? "" : ", unknown elevation"));
       CHECK(t.grid_error(k, i, false) == Approx(nn::mse_per_row(c.prediction, target)(0, 0)));
-      // Per view: absolute view (e, a) is the target's agent-frame view (e, a - a_start).
+      // Per view: absolute view (e, a) is the target's agent-frame view (e, a - a_start), or
+      // (e - e_start mod N, a - a_start) while the elevation is unknown.
       for (int e = 0; e < Toy::elevations; ++e)
         for (int a = 0; a < Toy::azimuths; ++a) {
-          const int agent = Toy::view_index(e, agent_azimuth<Toy>(a, start.azimuth));
+          const int ae = known ? e : (e - start.elevation + Toy::elevations) % Toy::elevations;
+          const int agent = Toy::view_index(ae, agent_azimuth<Toy>(a, start.azimuth));
           double sum = 0;
           for (int q = 0; q < Toy::view_size; ++q) {
             const double d = c.prediction(0, agent * Toy::view_size + q) - batch.view(k, e, a)[q];

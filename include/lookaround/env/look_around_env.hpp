@@ -17,7 +17,8 @@
 namespace lookaround {
 
 /// What the agent senses besides the image: the motion that brought it here (zero at the first
-/// glimpse) and its absolute elevation index (known from gravity). Never its absolute azimuth.
+/// glimpse) and its elevation index: absolute (known from gravity), or, while the elevation is
+/// unknown, relative to the start view as the target is rolled. Never its absolute azimuth.
 struct Proprioception {
   int delta_elevation = 0;
   int delta_azimuth = 0;
@@ -44,6 +45,15 @@ class LookAroundEnv {
         visited_(viewgrids.size() * G::views, 0) {}
 
   std::size_t size() const { return grids_->size(); }
+
+  /// Whether the agent knows its absolute elevation (the default, as published) or, like its
+  /// azimuth, only the elevation relative to its start view (the published knownElev False):
+  /// then the target is also rolled in elevation, cyclically, so that elevation 0 of the agent's
+  /// frame is the start view's, and the proprioception's elevation is in that frame. Set from
+  /// model::ModelOptions::known_elevation by rollout::Rollout::run, the frame the model predicts
+  /// in; it may change between episodes.
+  void set_known_elevation(bool on) { known_elevation_ = on; }
+  bool known_elevation() const { return known_elevation_; }
   /// Glimpses taken so far: 1 right after reset, T after T - 1 steps.
   int time() const { return time_; }
 
@@ -97,10 +107,14 @@ class LookAroundEnv {
   GridPosition start(std::size_t i) const { return start_.at(i); }
   /// Absolute position of item i.
   GridPosition position(std::size_t i) const { return position_.at(i); }
-  /// Position of item i in its own frame (azimuth relative to the start).
-  GridPosition agent_position(std::size_t i) const {
-    const GridPosition p = position(i);
-    return {p.elevation, agent_azimuth<G>(p.azimuth, start_[i].azimuth)};
+  /// Position of item i in its own frame (azimuth, and elevation when it is unknown, relative to
+  /// the start).
+  GridPosition agent_position(std::size_t i) const { return to_agent_frame(i, position(i)); }
+  /// Where absolute view p sits in item i's frame (the target's).
+  GridPosition to_agent_frame(std::size_t i, GridPosition p) const {
+    const GridPosition s = start_.at(i);
+    return {known_elevation_ ? p.elevation : agent_elevation<G>(p.elevation, s.elevation),
+            agent_azimuth<G>(p.azimuth, s.azimuth)};
   }
 
   /// The current view of item i.
@@ -115,9 +129,10 @@ class LookAroundEnv {
       for (int k = 0; k < G::view_size; ++k) out[i * G::view_size + k] = v[k];
     }
   }
-  /// Realized motion (elevation after clamping) and absolute elevation of item i.
+  /// Realized motion (elevation after clamping) and elevation of item i in its frame (absolute
+  /// unless the elevation is unknown).
   Proprioception proprioception(std::size_t i) const {
-    return {motion_.at(i).elevation, motion_.at(i).azimuth, position_.at(i).elevation};
+    return {motion_.at(i).elevation, motion_.at(i).azimuth, agent_position(i).elevation};
   }
 
   /// Whether item i has seen absolute view (e, a).
@@ -126,12 +141,22 @@ class LookAroundEnv {
   }
   /// Whether item i has seen view (e, a) of its own frame.
   bool visited_in_agent_frame(std::size_t i, int e, int a) const {
-    return visited(i, e, (a + start_.at(i).azimuth) % G::azimuths);
+    const GridPosition s = start_.at(i);
+    return visited(i, known_elevation_ ? e : (e + s.elevation) % G::elevations,
+                   (a + s.azimuth) % G::azimuths);
   }
 
   /// Writes item i's ground truth rolled into its frame (N*M*C*H*W values): the target.
   void target(std::size_t i, Scalar* out) const {
-    roll_azimuth<G>(grids_->grid(i).data(), start_.at(i).azimuth, out);
+    const GridPosition s = start_.at(i);
+    roll_viewgrid<G>(grids_->grid(i).data(), known_elevation_ ? 0 : s.elevation, s.azimuth, out);
+  }
+  /// The inverse of target()'s roll: a viewgrid in item i's frame (e.g. its prediction) written
+  /// in absolute coordinates. `in` and `out` must not alias.
+  template <class T>
+  void to_absolute(std::size_t i, const T* in, T* out) const {
+    const GridPosition s = start_.at(i);
+    roll_viewgrid<G>(in, known_elevation_ ? 0 : -s.elevation, -s.azimuth, out);
   }
   /// All targets, item after item.
   void targets(Scalar* out) const {
@@ -151,6 +176,7 @@ class LookAroundEnv {
   std::vector<Motion> motion_;
   std::vector<unsigned char> visited_;
   int time_ = 0;
+  bool known_elevation_ = true;
 };
 
 }  // namespace lookaround

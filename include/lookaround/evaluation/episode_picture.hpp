@@ -69,14 +69,13 @@ std::vector<EpisodeRecord<G>> record_episodes(model::LookAroundModel<G, A, S>& m
     EpisodeRecord<G> r;
     r.truth = truth.select({b});
     GridPosition p = starts[b];
-    const int shift = (G::azimuths - p.azimuth) % G::azimuths;  // agent frame -> absolute
     for (int t = 0; t < T; ++t) {
       if (t > 0) p = A::template move<G>(p, episode.actions[static_cast<std::size_t>(t - 1)][b]);
       r.positions.push_back(p);
       const auto& pred = episode.steps[static_cast<std::size_t>(t)].prediction;
       const S* row = pred.data() + b * static_cast<std::size_t>(G::grid_size);
       ViewgridBatch<G, S> absolute(1);
-      roll_azimuth<G>(row, shift, absolute.data());
+      env.to_absolute(b, row, absolute.data());  // agent frame -> absolute
       r.predictions.push_back(deprocess(absolute, mean));
       r.errors.push_back(static_cast<double>(
           episode.errors[static_cast<std::size_t>(t)](static_cast<Eigen::Index>(b), 0)));

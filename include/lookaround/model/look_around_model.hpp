@@ -32,6 +32,13 @@ struct ModelOptions {
   /// get no gradient, the network of one without that input (a 128x259 published ACT loads so).
   bool act_on_elevation = true;
   bool act_on_time = true;
+  /// Whether the agent knows its absolute elevation (the published knownElev, on). Off, it is
+  /// treated like the azimuth: the model predicts the viewgrid rolled in elevation too, so that
+  /// the start view is elevation 0 of its frame, and the proprioception's (and ACT's) elevation
+  /// is relative to the start. The model holds it because every consumer reaches the env through
+  /// a model (rollout::Rollout::run hands it to the env; the one-view tables read it), and the
+  /// frame is the model's: its weights predict in it.
+  bool known_elevation = true;
 };
 
 /// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.

@@ -40,11 +40,33 @@ void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) 
   }
 }
 
+/// The ModelOptions a checkpoint's weights only make sense with, as metadata: each is written
+/// only when it differs from the default, so checkpoints of default models stay as they were.
+inline constexpr const char* known_elevation_key = "known_elevation";
+
+template <class S>
+void store_variant(const ModelOptions& o, Checkpoint<S>& ck) {
+  if (!o.known_elevation) ck.meta[known_elevation_key] = "false";
+}
+/// Throws unless the checkpoint was made with the model's setting of every option
+/// store_variant records (a missing entry is the default).
+template <class S>
+void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::string& where) {
+  const auto it = ck.meta.find(known_elevation_key);
+  const bool known = it == ck.meta.end() || it->second != "false";
+  if (known != o.known_elevation)
+    throw std::runtime_error(
+        where + ": made with ModelOptions::known_elevation = " + (known ? "true" : "false") +
+        ", the model has " + (o.known_elevation ? "true" : "false") +
+        " (its predictions are in another frame)");
+}
+
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
   Checkpoint<S> ck;
   ck.shape = checkpoint_shape<G, A, S>();
+  store_variant(model.options(), ck);
   auto& m = const_cast<LookAroundModel<G, A, S>&>(model);  // the lists are read, not changed
   store_tensors(m.parameters(), ck);
   store_tensors(m.buffers(), ck);
@@ -56,6 +78,7 @@ Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 Checkpoint<S> load_weights(LookAroundModel<G, A, S>& model, const std::filesystem::path& path) {
   auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
+  check_variant(model.options(), ck, "checkpoint " + path.string());
   restore_tensors(model.parameters(), ck);
   restore_tensors(model.buffers(), ck);
   return ck;

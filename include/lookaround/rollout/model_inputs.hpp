@@ -30,10 +30,10 @@ void paste_seen_views(const Env& env, nn::Tensor<S>& prediction) {
     for (int e = 0; e < G::elevations; ++e)
       for (int a = 0; a < G::azimuths; ++a) {
         if (!env.visited(i, e, a)) continue;
-        const int agent_a = agent_azimuth<G>(a, env.start(i).azimuth);
+        const GridPosition agent = env.to_agent_frame(i, {e, a});
         const auto view = env.viewgrids().view(i, e, a);
         S* dst = prediction.row(static_cast<Eigen::Index>(i)).data() +
-                 G::view_index(e, agent_a) * G::view_size;
+                 G::view_index(agent.elevation, agent.azimuth) * G::view_size;
         for (int k = 0; k < G::view_size; ++k) dst[k] = view[k];
       }
 }

@@ -80,6 +80,11 @@ struct Rollout {
     if (T < 1)
       throw std::invalid_argument("Rollout: glimpses must be >= 1, got " + std::to_string(T));
     length = T;
+    // The frame of the targets and of the proprioception is the model's (ModelOptions).
+    env.set_known_elevation(model.options().known_elevation);
+    if (observer && observer->options().known_elevation != model.options().known_elevation)
+      throw std::invalid_argument(
+          "Rollout: the observer and the model disagree on ModelOptions::known_elevation");
     const auto B = static_cast<Eigen::Index>(env.size());
     const auto moves = static_cast<std::size_t>(T - 1);
     steps.resize(static_cast<std::size_t>(T));

@@ -136,28 +136,32 @@ void one_view_chunk(model::LookAroundModel<G, A, S>& model,
   const auto rows = static_cast<Eigen::Index>(n * V);
   nn::Tensor<S> views(rows, G::view_size), proprio;
   proprio.setZero(rows, 3);
+  // While the elevation is unknown, each view is elevation 0 of its own frame, as in an episode.
+  const bool known_elevation = model.options().known_elevation;
   for (std::size_t k = 0; k < n; ++k)
     for (int i = 0; i < V; ++i) {
       const auto r = static_cast<Eigen::Index>(k * V + static_cast<std::size_t>(i));
       const auto v = batch.view(k, i / G::azimuths, i % G::azimuths);
       for (int p = 0; p < G::view_size; ++p) views(r, p) = v[p];
-      proprio(r, 2) = static_cast<S>(i / G::azimuths);
+      proprio(r, 2) = static_cast<S>(known_elevation ? i / G::azimuths : 0);
     }
   typename model::LookAroundModel<G, A, S>::StepCache cache;
   model.step(views, proprio, 0, model.zero_state(rows), cache, {true, false, false});
   const nn::Tensor<S>& pred = cache.prediction;
   // Row (k, i) predicts in view i's agent frame: absolute view (e, a) sits at agent azimuth
-  // a - a_i.
+  // a - a_i (and agent elevation e - e_i, cyclic, while the elevation is unknown).
   parallel_for(0, rows, [&](std::ptrdiff_t r0, std::ptrdiff_t r1, int) {
     for (std::ptrdiff_t r = r0; r < r1; ++r) {
       const std::size_t k = static_cast<std::size_t>(r) / V;
       const int i = static_cast<int>(static_cast<std::size_t>(r) % V);
-      const int start_azimuth = i % G::azimuths;
+      const int start_azimuth = i % G::azimuths, start_elevation = i / G::azimuths;
       const S* row = pred.row(static_cast<Eigen::Index>(r)).data();
       float* errors = out + static_cast<std::size_t>(r) * V;
       for (int e = 0; e < G::elevations; ++e)
         for (int a = 0; a < G::azimuths; ++a) {
-          const S* p = row + G::view_index(e, agent_azimuth<G>(a, start_azimuth)) * G::view_size;
+          const int agent_e = known_elevation ? e : agent_elevation<G>(e, start_elevation);
+          const S* p =
+              row + G::view_index(agent_e, agent_azimuth<G>(a, start_azimuth)) * G::view_size;
           const auto truth = batch.view(k, e, a);
           double sum = 0;
           for (int q = 0; q < G::view_size; ++q) {

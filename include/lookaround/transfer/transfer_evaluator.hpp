@@ -4,6 +4,7 @@
 // spread over a communicator's processes.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -114,7 +115,7 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch&) { ++batches; });
   const std::size_t per = tasks.size() + (o.pose ? 2 : 0), stride = o.batch_size * per;
   PieceBuffer<double> buffer(comm, batches, stride);
-  nn::Tensor<S> out, targets;
+  nn::Tensor<S> out, targets, absolute;
   std::size_t index = 0;
   work.for_each_batch(o.batch_size, [&](const rollout::WorkBatch& b) {
     const std::size_t c = index++;
@@ -134,8 +135,21 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
       const auto& rec = ep.steps.back().prediction;  // seen views pasted in when memorize
       targets.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
       env.targets(targets.data());
+      // While the elevation is unknown the agent's frame is rolled cyclically in elevation and
+      // elevation errors are not cyclic: match in absolute coordinates then.
+      const bool unroll = !env.known_elevation();
+      if (unroll) {
+        absolute.resize(static_cast<Eigen::Index>(env.size()), G::grid_size);
+        for (std::size_t r = 0; r < env.size(); ++r) {
+          const auto row = static_cast<Eigen::Index>(r);
+          env.to_absolute(r, rec.row(row).data(), absolute.row(row).data());
+          const auto truth = env.viewgrids().grid(r);
+          std::copy(truth.data(), truth.data() + G::grid_size, targets.row(row).data());
+        }
+      }
+      const nn::Tensor<S>& matched = unroll ? absolute : rec;
       for (Eigen::Index r = 0; r < targets.rows(); ++r) {
-        const PoseError e = mean_pose_error<G>(rec.row(r).data(), targets.row(r).data());
+        const PoseError e = mean_pose_error<G>(matched.row(r).data(), targets.row(r).data());
         double* at = values + static_cast<std::size_t>(r) * per + tasks.size();
         at[0] = e.azimuth_deg;
         at[1] = e.elevation_deg;

@@ -60,24 +60,40 @@ ViewgridBatch<G, std::uint8_t> deprocess(const ViewgridBatch<G, Scalar>& batch,
   return out;
 }
 
+/// Rolls one viewgrid cyclically in both directions: out[e][a] = in[(e + de) mod N][(a + da) mod
+/// M], the published np.roll(np.roll(v, -da, axis=1), -de, axis=0). `in` and `out` must not alias.
+template <ViewgridGeometry G, class Scalar>
+void roll_viewgrid(const Scalar* in, int de, int da, Scalar* out) {
+  if (in == out) throw std::invalid_argument("roll_viewgrid: input and output alias");
+  const int se = ((de % G::elevations) + G::elevations) % G::elevations;
+  const int sa = ((da % G::azimuths) + G::azimuths) % G::azimuths;
+  for (int e = 0; e < G::elevations; ++e)
+    for (int a = 0; a < G::azimuths; ++a) {
+      const Scalar* src =
+          in + G::view_index((e + se) % G::elevations, (a + sa) % G::azimuths) * G::view_size;
+      Scalar* dst = out + G::view_index(e, a) * G::view_size;
+      for (int k = 0; k < G::view_size; ++k) dst[k] = src[k];
+    }
+}
+
 /// Rolls one viewgrid by the start azimuth: out[e][a] = in[e][(a + start_azimuth) mod M], so that
 /// azimuth 0 of `out` is the first glimpse's azimuth. `in` and `out` must not alias.
 template <ViewgridGeometry G, class Scalar>
 void roll_azimuth(const Scalar* in, int start_azimuth, Scalar* out) {
   if (in == out) throw std::invalid_argument("roll_azimuth: input and output alias");
-  const int shift = ((start_azimuth % G::azimuths) + G::azimuths) % G::azimuths;
-  for (int e = 0; e < G::elevations; ++e)
-    for (int a = 0; a < G::azimuths; ++a) {
-      const Scalar* src = in + G::view_index(e, (a + shift) % G::azimuths) * G::view_size;
-      Scalar* dst = out + G::view_index(e, a) * G::view_size;
-      for (int k = 0; k < G::view_size; ++k) dst[k] = src[k];
-    }
+  roll_viewgrid<G>(in, 0, start_azimuth, out);
 }
 
 /// Azimuth index in the agent's frame of an absolute azimuth, given the start azimuth.
 template <ViewgridGeometry G>
 constexpr int agent_azimuth(int absolute_azimuth, int start_azimuth) {
   return ((absolute_azimuth - start_azimuth) % G::azimuths + G::azimuths) % G::azimuths;
+}
+/// Elevation index in the agent's frame while the elevation is unknown (the published
+/// knownElev False): cyclic, relative to the start elevation, as the target is rolled.
+template <ViewgridGeometry G>
+constexpr int agent_elevation(int absolute_elevation, int start_elevation) {
+  return ((absolute_elevation - start_elevation) % G::elevations + G::elevations) % G::elevations;
 }
 
 }  // namespace lookaround
