@@ -324,3 +324,26 @@ TEST_CASE("weights: an Agent built from a safetensors file acts as one from its 
   }
   CHECK(from_file.prediction() == from_ckpt.prediction());
 }
+
+TEST_CASE("weights: a 261-wide ACT (published actOnAzim) is recognised and needs act_on_azimuth",
+          "[weights]") {
+  model::ModelOptions on;
+  on.act_on_azimuth = true;
+  MwModel wide(on);
+  Rng rng(12);
+  wide.reset_parameters(rng);
+  const auto bytes = safetensors_from_model(wide);
+  const auto view = parse_safetensors(bytes.data(), bytes.size());
+  const WeightsLayout layout = layout_of(view);
+  CHECK(layout.act_inputs == 261);
+  CHECK(options_for(layout).act_on_azimuth);
+  MwModel again(options_for(layout));
+  const auto notes = load_safetensors_into(again, view);
+  CHECK(again.parameters(model::Part::act)[0]->value ==
+        wide.parameters(model::Part::act)[0]->value);
+  bool named = false;
+  for (const auto& n : notes) named = named || n.find("actOnAzim") != std::string::npos;
+  CHECK(named);
+  MwModel plain;
+  CHECK_THROWS_WITH(load_safetensors_into(plain, view), Contains("act.0.weight"));
+}

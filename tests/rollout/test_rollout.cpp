@@ -235,3 +235,18 @@ TEST_CASE("a model with unknown elevation rolls its episodes' targets and propri
   env.reset(starts);
   CHECK_THROWS_WITH(ep.run(unknown, env, random, rng, o), Catch::Contains("known_elevation"));
 }
+
+TEST_CASE("the proprioception's fourth column is the azimuth in the agent's frame") {
+  const auto batch = rollout_batch(2, 9);
+  REnv env(batch);
+  env.reset(std::vector<GridPosition>{{0, 3}, {1, 1}});
+  const std::array<int, 2> moves{paper_actions::index({0, 2}), paper_actions::index({1, -1})};
+  env.step(moves);
+  nn::Tensor<float> p;
+  rollout::proprio_tensor(env, p);
+  REQUIRE(p.cols() == 4);
+  CHECK(p(0, 3) == 2.0f);  // absolute 3 + 2 = 1 (mod 4), the start's 3 is 0: agent azimuth 2
+  CHECK(p(1, 3) == 3.0f);  // absolute 1 - 1 = 0, the start's 1 is 0: agent azimuth -1 = 3
+  CHECK(p(0, 1) == 2.0f);
+  CHECK(p(1, 2) == 1.0f);  // the elevation stays absolute while it is known
+}

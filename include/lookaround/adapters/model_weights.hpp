@@ -69,9 +69,11 @@ inline WeightsLayout layout_of(const SafetensorsView& v, const WeightsOptions& o
   return detect_layout(detail::shapes_of(v, o.strip_prefix), v.metadata);
 }
 
-/// Model options that build the network the file holds (its decoder input when recorded).
+/// Model options that build the network the file holds (its decoder input when recorded; the
+/// azimuth input of a 128x261 ACT).
 inline model::ModelOptions options_for(const WeightsLayout& l, model::ModelOptions base = {}) {
   if (l.normalize_decoder_input) base.normalize_decoder_input = *l.normalize_decoder_input;
+  if (l.act_inputs == 261) base.act_on_azimuth = true;
   return base;
 }
 

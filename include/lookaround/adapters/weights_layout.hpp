@@ -30,8 +30,8 @@ struct WeightsLayout {
   int view_size = 0;               ///< H = W, from the number of SENSE convolutions
   int maps = 0;                    ///< N*M*C, the last up-convolution's output channels
   int actions = 0;                 ///< A, from ACT's last Linear
-  int act_inputs = 0;              ///< 260 with the time input, 259 without
-  int critic_inputs = 0;           ///< as act_inputs; 0 when the file has no critic
+  int act_inputs = 0;     ///< 260 with the time input, 259 without, 261 with the azimuth too
+  int critic_inputs = 0;  ///< as act_inputs; 0 when the file has no critic
   std::optional<bool> normalize_decoder_input;  ///< from __metadata__, when recorded
 
   /// One line per variant: which published network this is.
@@ -41,7 +41,10 @@ struct WeightsLayout {
     n.push_back("LSTM named '" + lstm + ".*'" +
                 (lstm == "aggregate" ? std::string(" (published)") : ", mapped to 'aggregate.*'"));
     auto head = [&](const char* name, int inputs) {
-      if (inputs == 260)
+      if (inputs == 261)
+        n.push_back(std::string(name) + " with the azimuth and time inputs (" + name +
+                    ".0.weight 128x261, published actOnAzim): ModelOptions::act_on_azimuth");
+      else if (inputs == 260)
         n.push_back(std::string(name) + " with the time input (" + name + ".0.weight 128x260)");
       else if (inputs == 259)
         n.push_back(std::string(name) + " without the time input (" + name +

@@ -42,6 +42,7 @@ class Agent {
   void reset() {
     state_ = model_.zero_state(1);
     t_ = 0;
+    azimuth_ = 0;
     decoded_ = false;
   }
 
@@ -58,9 +59,11 @@ class Agent {
   }
   /// As observe(), for a view already preprocessed as (x - mean_c) / 255: a (1, C*H*W) tensor.
   int observe_preprocessed(const Tensor& view, Proprioception p, bool greedy = true) {
-    proprio_.resize(1, 3);
+    // The azimuth in the agent's frame (ModelOptions::act_on_azimuth): its motions summed.
+    azimuth_ = ((azimuth_ + p.delta_azimuth) % G::azimuths + G::azimuths) % G::azimuths;
+    proprio_.resize(1, 4);
     proprio_ << static_cast<S>(p.delta_elevation), static_cast<S>(p.delta_azimuth),
-        static_cast<S>(p.elevation);
+        static_cast<S>(p.elevation), static_cast<S>(azimuth_);
     model_.step(view, proprio_, t_, state_, cache_, {false, true, false});
     state_ = cache_.state;
     ++t_;
@@ -90,7 +93,7 @@ class Agent {
   typename Model::State state_;
   typename Model::StepCache cache_;
   Tensor views_, proprio_, prediction_;
-  int t_ = 0;
+  int t_ = 0, azimuth_ = 0;
   bool decoded_ = false;
 };
 

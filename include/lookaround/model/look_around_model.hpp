@@ -32,6 +32,12 @@ struct ModelOptions {
   /// get no gradient, the network of one without that input (a 128x259 published ACT loads so).
   bool act_on_elevation = true;
   bool act_on_time = true;
+  /// ACT and the critic also see the azimuth (the published actOnAzim, off): one more input
+  /// column, so the heads' first layers are 128x261 and a checkpoint of the other setting is
+  /// refused. The azimuth is the agent's, relative to the start view as the target is (the
+  /// proprioception's fourth column), since the absolute one is unknown to it and would mean
+  /// nothing in the frame it predicts in; the published code feeds the absolute index.
+  bool act_on_azimuth = false;
   /// Whether the agent knows its absolute elevation (the published knownElev, on). Off, it is
   /// treated like the azimuth: the model predicts the viewgrid rolled in elevation too, so that
   /// the start view is elevation 0 of its frame, and the proprioception's (and ACT's) elevation
@@ -62,6 +68,9 @@ class LookAroundModel {
   static constexpr int hidden = 256;
   static constexpr int proprio_features = 3;  ///< (d_elev, d_azim, elevation)
   static constexpr int act_features = hidden + proprio_features + 1;  ///< [h, proprio, t]
+  /// ACT's and the critic's input width: [h, proprio, t], or [h, proprio, azimuth, t] (the
+  /// published column order) with ModelOptions::act_on_azimuth.
+  static int act_width(const ModelOptions& o) { return act_features + (o.act_on_azimuth ? 1 : 0); }
 
   /// Everything one glimpse leaves for backward, plus its outputs.
   struct StepCache {
@@ -74,6 +83,7 @@ class LookAroundModel {
     typename nn::LSTM<S>::StepCache lstm;
     typename PolicyHead<S>::Cache act, critic;
     typename ViewgridDecoder<G, S>::Cache decode;
+    Tensor pro_in;  ///< SENSE's (batch, 3) of a (batch, 4) proprioception
     Tensor image_features, pro_pre, pro_features, fused_in, f0, f1, f2, fused;
     Tensor act_input, decode_input, l1_norm;
     State state;        ///< (h_t, c_t) after this glimpse
@@ -90,8 +100,8 @@ class LookAroundModel {
         fuse2_(hidden, hidden, "fuse.2"),
         fuse_bn_(hidden, "fuse.3"),
         lstm_(hidden, hidden, "aggregate"),
-        act_(act_features, Actions::size, "act"),
-        critic_(act_features, 1, "critic") {}
+        act_(act_width(options), Actions::size, "act"),
+        critic_(act_width(options), 1, "critic") {}
 
   const ModelOptions& options() const { return options_; }
 
@@ -123,13 +133,18 @@ class LookAroundModel {
   State zero_state(Eigen::Index batch) const { return lstm_.zero_state(batch); }
 
   /// One glimpse. views: (batch, C*H*W) preprocessed; proprio: (batch, 3) = (d_elev, d_azim,
-  /// elevation index); t: 0-based glimpse index; prev: the state after the previous glimpse.
+  /// elevation index) or (batch, 4) with the azimuth (rollout::proprio_tensor), which SENSE never
+  /// sees and ACT needs with act_on_azimuth; t: 0-based glimpse index; prev: the state after the
+  /// previous glimpse.
   void step(const Tensor& views, const Tensor& proprio, int t, const State& prev, StepCache& c,
             StepParts parts = {}) {
     check_inputs(views, proprio);
     c.parts = parts;
     sense_.forward(views, c.image_features, c.sense);
-    pro_.forward(proprio, c.pro_pre, c.pro);
+    const Tensor& pro_in = proprio.cols() == proprio_features
+                               ? proprio
+                               : (c.pro_in = proprio.leftCols(proprio_features));
+    pro_.forward(pro_in, c.pro_pre, c.pro);
     pro_relu_.forward(c.pro_pre, c.pro_features, c.pro_relu);
     c.fused_in.resize(views.rows(), c.image_features.cols() + c.pro_features.cols());
     c.fused_in << c.image_features, c.pro_features;
@@ -140,10 +155,13 @@ class LookAroundModel {
     lstm_.forward_step(c.fused, prev, c.state, c.lstm);
     const Tensor& h = c.state.h;
     if (parts.act || parts.critic) {
-      c.act_input.resize(h.rows(), act_features);
-      c.act_input << h, proprio, Tensor::Constant(h.rows(), 1, static_cast<S>(t));
+      c.act_input.resize(h.rows(), act_width(options_));
+      c.act_input.leftCols(hidden) = h;
+      c.act_input.middleCols(hidden, proprio_features) = proprio.leftCols(proprio_features);
+      if (options_.act_on_azimuth) c.act_input.col(hidden + 3) = proprio.col(3);
+      c.act_input.rightCols(1).setConstant(static_cast<S>(t));
       if (!options_.act_on_elevation) c.act_input.col(hidden + 2).setZero();
-      if (!options_.act_on_time) c.act_input.col(hidden + 3).setZero();
+      if (!options_.act_on_time) c.act_input.rightCols(1).setZero();
     }
     if (parts.act) {
       act_.forward(c.act_input, c.logits, c.act);
@@ -181,7 +199,7 @@ class LookAroundModel {
         dh_total_ += g_dec_;
       }
     }
-    g_act_in_.setZero(batch, act_features);
+    g_act_in_.setZero(batch, act_width(options_));
     bool any_head = false;
     if (d_logits && c.parts.act) {
       g_logits_ = *d_logits;
@@ -280,8 +298,14 @@ class LookAroundModel {
       throw std::invalid_argument(
           "LookAroundModel::step: views have " + std::to_string(views.cols()) +
           " values, the geometry's view has " + std::to_string(G::view_size));
-    if (proprio.cols() != proprio_features || proprio.rows() != views.rows())
-      throw std::invalid_argument("LookAroundModel::step: proprioception must be (batch, 3)");
+    if ((proprio.cols() != proprio_features && proprio.cols() != proprio_features + 1) ||
+        proprio.rows() != views.rows())
+      throw std::invalid_argument(
+          "LookAroundModel::step: proprioception must be (batch, 3) or (batch, 4)");
+    if (options_.act_on_azimuth && proprio.cols() != proprio_features + 1)
+      throw std::invalid_argument(
+          "LookAroundModel::step: ModelOptions::act_on_azimuth needs the azimuth, a (batch, 4) "
+          "proprioception (rollout::proprio_tensor)");
   }
 
   ModelOptions options_;

@@ -43,22 +43,28 @@ void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) 
 /// The ModelOptions a checkpoint's weights only make sense with, as metadata: each is written
 /// only when it differs from the default, so checkpoints of default models stay as they were.
 inline constexpr const char* known_elevation_key = "known_elevation";
+inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
 
 template <class S>
 void store_variant(const ModelOptions& o, Checkpoint<S>& ck) {
   if (!o.known_elevation) ck.meta[known_elevation_key] = "false";
+  if (o.act_on_azimuth) ck.meta[act_on_azimuth_key] = "true";
 }
 /// Throws unless the checkpoint was made with the model's setting of every option
 /// store_variant records (a missing entry is the default).
 template <class S>
 void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::string& where) {
-  const auto it = ck.meta.find(known_elevation_key);
-  const bool known = it == ck.meta.end() || it->second != "false";
-  if (known != o.known_elevation)
-    throw std::runtime_error(
-        where + ": made with ModelOptions::known_elevation = " + (known ? "true" : "false") +
-        ", the model has " + (o.known_elevation ? "true" : "false") +
-        " (its predictions are in another frame)");
+  auto check = [&](const char* key, bool fallback, bool model, const std::string& why) {
+    const auto it = ck.meta.find(key);
+    const bool made = it == ck.meta.end() ? fallback : it->second == "true";
+    if (made != model)
+      throw std::runtime_error(where + ": made with ModelOptions::" + key + " = " +
+                               (made ? "true" : "false") + ", the model has " +
+                               (model ? "true" : "false") + " (" + why + ")");
+  };
+  check(known_elevation_key, true, o.known_elevation, "its predictions are in another frame");
+  check(act_on_azimuth_key, false, o.act_on_azimuth,
+        "ACT's and the critic's inputs are 260 wide without the azimuth, 261 with it");
 }
 
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.

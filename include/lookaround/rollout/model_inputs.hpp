@@ -8,16 +8,18 @@
 
 namespace lookaround::rollout {
 
-/// (batch, 3) proprioception (d_elev, d_azim, elevation index), as the published code feeds it.
+/// (batch, 4) proprioception: (d_elev, d_azim, elevation index), as the published code feeds
+/// it, then the azimuth in the agent's frame, which only ACT reads, with act_on_azimuth.
 template <class Env, class S>
 void proprio_tensor(const Env& env, nn::Tensor<S>& out) {
-  out.resize(static_cast<Eigen::Index>(env.size()), 3);
+  out.resize(static_cast<Eigen::Index>(env.size()), 4);
   for (std::size_t i = 0; i < env.size(); ++i) {
     const Proprioception p = env.proprioception(i);
     const auto r = static_cast<Eigen::Index>(i);
     out(r, 0) = static_cast<S>(p.delta_elevation);
     out(r, 1) = static_cast<S>(p.delta_azimuth);
     out(r, 2) = static_cast<S>(p.elevation);
+    out(r, 3) = static_cast<S>(env.agent_position(i).azimuth);
   }
 }
 
