@@ -40,11 +40,39 @@ void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) 
   }
 }
 
+/// The ModelOptions a checkpoint's weights only make sense with, as metadata: each is written
+/// only when it differs from the default, so checkpoints of default models stay as they were.
+inline constexpr const char* known_elevation_key = "known_elevation";
+inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
+
+template <class S>
+void store_variant(const ModelOptions& o, Checkpoint<S>& ck) {
+  if (!o.known_elevation) ck.meta[known_elevation_key] = "false";
+  if (o.act_on_azimuth) ck.meta[act_on_azimuth_key] = "true";
+}
+/// Throws unless the checkpoint was made with the model's setting of every option
+/// store_variant records (a missing entry is the default).
+template <class S>
+void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::string& where) {
+  auto check = [&](const char* key, bool fallback, bool model, const std::string& why) {
+    const auto it = ck.meta.find(key);
+    const bool made = it == ck.meta.end() ? fallback : it->second == "true";
+    if (made != model)
+      throw std::runtime_error(where + ": made with ModelOptions::" + key + " = " +
+                               (made ? "true" : "false") + ", the model has " +
+                               (model ? "true" : "false") + " (" + why + ")");
+  };
+  check(known_elevation_key, true, o.known_elevation, "its predictions are in another frame");
+  check(act_on_azimuth_key, false, o.act_on_azimuth,
+        "ACT's and the critic's inputs are 260 wide without the azimuth, 261 with it");
+}
+
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
   Checkpoint<S> ck;
   ck.shape = checkpoint_shape<G, A, S>();
+  store_variant(model.options(), ck);
   auto& m = const_cast<LookAroundModel<G, A, S>&>(model);  // the lists are read, not changed
   store_tensors(m.parameters(), ck);
   store_tensors(m.buffers(), ck);
@@ -56,6 +84,7 @@ Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 Checkpoint<S> load_weights(LookAroundModel<G, A, S>& model, const std::filesystem::path& path) {
   auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
+  check_variant(model.options(), ck, "checkpoint " + path.string());
   restore_tensors(model.parameters(), ck);
   restore_tensors(model.buffers(), ck);
   return ck;
