@@ -74,6 +74,18 @@ TEST_CASE("cli11: the baseline of the policy gradient (published --baselineType)
               adapters::ExperimentFlags::advantage_name(a)) == a);
 }
 
+TEST_CASE("cli11: what the agent knows and ACT sees (published knownElev, actOn*)", "[cli11]") {
+  const auto d = parse("");
+  CHECK(d.model.known_elevation);
+  CHECK_FALSE(d.model.act_on_azimuth);
+  CHECK(d.model.act_on_elevation);
+  const auto s = parse("--unknown-elevation --act-azimuth --no-act-time");
+  CHECK_FALSE(s.model.known_elevation);
+  CHECK(s.model.act_on_azimuth);
+  CHECK_FALSE(s.model.act_on_time);
+  CHECK(s.model.act_on_elevation);
+}
+
 TEST_CASE("cli11: method rows and seeds", "[cli11]") {
   CHECK(parse("--rnd-rewards").rnd_rewards);
   CHECK(error_of("--rnd-rewards --no-sidekicks").find("--rnd-rewards") != std::string::npos);
@@ -121,7 +133,8 @@ TEST_CASE("cli11: --help names every switch's published flag", "[cli11]") {
   for (const char* published :
        {"published --T)", "published --start_view", "published --actOnElev False",
         "published --actOnTime False", "published --baselineType", "published --lambda_entropy",
-        "published --reward_scale_expert", "published --T_sup", "published --greedy"})
+        "published --reward_scale_expert", "published --T_sup", "published --greedy",
+        "published --actOnAzim True", "published --knownElev False"})
     CHECK_THAT(help, Catch::Contains(published));
   for (const char* flag : {"--advantage", "--gae-lambda", "--rnd-rewards", "--seeds", "--budgets",
                            "--glimpses", "--eval-glimpses", "--eval-starts"})

@@ -154,6 +154,8 @@ class ExperimentFlags {
     s.greedy = !on("sampled");
     s.model.act_on_elevation = !on("no-act-elevation") && s.model.act_on_elevation;
     s.model.act_on_time = !on("no-act-time") && s.model.act_on_time;
+    s.model.act_on_azimuth = on("act-azimuth") || s.model.act_on_azimuth;
+    s.model.known_elevation = !on("unknown-elevation") && s.model.known_elevation;
     t.progress = !on("quiet");
     s.sidekicks = !on("no-sidekicks");
     s.rnd_rewards = on("rnd-rewards") || s.rnd_rewards;
@@ -262,6 +264,13 @@ class ExperimentFlags {
          "ACT and the critic do not see the elevation (published --actOnElev False)");
     flag("no-act-time",
          "ACT and the critic do not see the glimpse index (published --actOnTime False)");
+    flag("act-azimuth",
+         "ACT and the critic also see the azimuth, relative to the start view (published "
+         "--actOnAzim True; heads one input wider)");
+    flag("unknown-elevation",
+         "the agent does not know its absolute elevation: the target is rolled in elevation to "
+         "the start view too, and the elevation it sees is relative (published --knownElev "
+         "False)");
     flag("normalize-advantage", "divide advantages by their batch standard deviation");
     flag("sampled",
          "lookaround samples its motions at test time (default: greedy; published --greedy)");
