@@ -347,3 +347,22 @@ TEST_CASE("weights: a 261-wide ACT (published actOnAzim) is recognised and needs
   MwModel plain;
   CHECK_THROWS_WITH(load_safetensors_into(plain, view), Contains("act.0.weight"));
 }
+
+TEST_CASE("weights: a 517-wide critic (published critic_full_obs) is recognised", "[weights]") {
+  model::ModelOptions on;
+  on.critic_full_observation = true;
+  MwModel asymm(on);
+  Rng rng(13);
+  asymm.reset_parameters(rng);
+  const auto bytes = safetensors_from_model(asymm);
+  const auto view = parse_safetensors(bytes.data(), bytes.size());
+  const WeightsLayout layout = layout_of(view);
+  CHECK(layout.critic_inputs == 517);
+  CHECK(options_for(layout).critic_full_observation);
+  MwModel again(options_for(layout));
+  CHECK_NOTHROW(load_safetensors_into(again, view));
+  CHECK(again.parameters(model::Part::critic).back()->value ==
+        asymm.parameters(model::Part::critic).back()->value);
+  MwModel plain;
+  CHECK_THROWS(load_safetensors_into(plain, view));
+}

@@ -23,7 +23,7 @@ nn::Tensor<double> proprio4(int B, Rng& rng) {
         uniform_int(rng, OG::azimuths);
   return p;
 }
-OModel built(model::ModelOptions o, std::uint64_t seed) {
+OModel options_model(model::ModelOptions o, std::uint64_t seed) {
   o.init = nn::Init::pytorch;
   OModel m(o);
   Rng rng(seed);
@@ -39,7 +39,7 @@ TEST_CASE("actOnAzim: ACT and the critic see the azimuth in a 261st column", "[m
   nn::Tensor<double> p = proprio4(4, rng);
   model::ModelOptions on;
   on.act_on_azimuth = true;
-  OModel with = built(on, 5), without = built({}, 5);
+  OModel with = options_model(on, 5), without = options_model({}, 5);
   with.set_training(false);
   without.set_training(false);
   OModel::StepCache a, b;
@@ -78,7 +78,7 @@ TEST_CASE("actOnAzim: gradients of the wider ACT and critic match finite differe
   Rng rng(22);
   model::ModelOptions on;
   on.act_on_azimuth = true;
-  OModel m = built(on, 6);
+  OModel m = options_model(on, 6);
   m.set_training(true);
   const int T = 2, B = 4;
   std::vector<nn::Tensor<double>> views, pro, r_logits, r_value;

@@ -70,10 +70,11 @@ inline WeightsLayout layout_of(const SafetensorsView& v, const WeightsOptions& o
 }
 
 /// Model options that build the network the file holds (its decoder input when recorded; the
-/// azimuth input of a 128x261 ACT).
+/// azimuth input of a 128x261 ACT; the full-observation critic of a 128x517 one).
 inline model::ModelOptions options_for(const WeightsLayout& l, model::ModelOptions base = {}) {
   if (l.normalize_decoder_input) base.normalize_decoder_input = *l.normalize_decoder_input;
   if (l.act_inputs == 261) base.act_on_azimuth = true;
+  if (l.critic_inputs == 517) base.critic_full_observation = true;
   return base;
 }
 

@@ -41,7 +41,11 @@ struct WeightsLayout {
     n.push_back("LSTM named '" + lstm + ".*'" +
                 (lstm == "aggregate" ? std::string(" (published)") : ", mapped to 'aggregate.*'"));
     auto head = [&](const char* name, int inputs) {
-      if (inputs == 261)
+      if (inputs == 517)
+        n.push_back(std::string(name) + " seeing the viewgrid (" + name +
+                    ".0.weight 128x517, published critic_full_obs): "
+                    "ModelOptions::critic_full_observation");
+      else if (inputs == 261)
         n.push_back(std::string(name) + " with the azimuth and time inputs (" + name +
                     ".0.weight 128x261, published actOnAzim): ModelOptions::act_on_azimuth");
       else if (inputs == 260)

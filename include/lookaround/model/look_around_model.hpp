@@ -3,11 +3,14 @@
 // backward_step() runs the same glimpse backward, so training loops backward through time.
 #pragma once
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
 #include "lookaround/geometry/action_space.hpp"
+#include "lookaround/model/critic_fuse.hpp"
 #include "lookaround/model/image_encoder.hpp"
+#include "lookaround/model/model_options.hpp"
 #include "lookaround/model/policy_head.hpp"
 #include "lookaround/model/viewgrid_decoder.hpp"
 #include "lookaround/nn/batch_norm1d.hpp"
@@ -16,46 +19,6 @@
 #include "lookaround/nn/relu.hpp"
 
 namespace lookaround::model {
-
-/// Switches of the published network that an experiment may want to change.
-struct ModelOptions {
-  /// The published code L1-normalises h before DECODE (F.normalize(h, p=1)).
-  bool normalize_decoder_input = true;
-  /// Logits are divided by this before the softmax (the published explorationFactor + 1).
-  double temperature = 1.0;
-  /// Initialisation of weights: Xavier as published, or PyTorch's defaults.
-  nn::Init init = nn::Init::xavier;
-  /// Keep ACT's and the critic's gradients out of the LSTM (the published code lets them in).
-  bool detach_policy_input = false;
-  /// What ACT and the critic see besides h and the motion (the published actOnElev and
-  /// actOnTime, both on). Off feeds a zero in that column: it then adds nothing and its weights
-  /// get no gradient, the network of one without that input (a 128x259 published ACT loads so).
-  bool act_on_elevation = true;
-  bool act_on_time = true;
-  /// ACT and the critic also see the azimuth (the published actOnAzim, off): one more input
-  /// column, so the heads' first layers are 128x261 and a checkpoint of the other setting is
-  /// refused. The azimuth is the agent's, relative to the start view as the target is (the
-  /// proprioception's fourth column), since the absolute one is unknown to it and would mean
-  /// nothing in the frame it predicts in; the published code feeds the absolute index.
-  bool act_on_azimuth = false;
-  /// Whether the agent knows its absolute elevation (the published knownElev, on). Off, it is
-  /// treated like the azimuth: the model predicts the viewgrid rolled in elevation too, so that
-  /// the start view is elevation 0 of its frame, and the proprioception's (and ACT's) elevation
-  /// is relative to the start. The model holds it because every consumer reaches the env through
-  /// a model (rollout::Rollout::run hands it to the env; the one-view tables read it), and the
-  /// frame is the model's: its weights predict in it.
-  bool known_elevation = true;
-};
-
-/// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.
-struct StepParts {
-  bool decode = true;
-  bool act = true;
-  bool critic = true;
-};
-
-/// The groups of parameters, for freezing and per-group learning rates.
-enum class Part { sense, fuse, aggregate, act, critic, decode };
 
 template <ViewgridGeometry G, ActionSpaceType Actions = paper_actions, class S = float>
 class LookAroundModel {
@@ -71,6 +34,24 @@ class LookAroundModel {
   /// ACT's and the critic's input width: [h, proprio, t], or [h, proprio, azimuth, t] (the
   /// published column order) with ModelOptions::act_on_azimuth.
   static int act_width(const ModelOptions& o) { return act_features + (o.act_on_azimuth ? 1 : 0); }
+  /// The critic's: ACT's, or, seeing the viewgrid, [h, proprio, azimuth, t, panorama].
+  static int critic_width(const ModelOptions& o) {
+    return o.critic_full_observation ? act_features + 1 + CriticFuse<G, S>::out_features
+                                     : act_width(o);
+  }
+
+  /// The asymmetric critic's view of one episode's viewgrids: the same at every glimpse, so
+  /// computed once (encode_panorama) and its gradient summed over the glimpses
+  /// (backward_step's d_panorama) before one backward_panorama, the published gradient. Its
+  /// BatchNorms update their running statistics once per episode, not once per glimpse: they
+  /// serve evaluation, which never computes the critic.
+  struct Panorama {
+    Tensor sense;     ///< (batch * N*M, 256) SENSE features of every view
+    Tensor features;  ///< (batch, 256), the critic's extra input
+    typename CriticFuse<G, S>::Cache fuse;
+    typename ImageEncoder<G, S>::Cache sense_cache;
+    Tensor chunk, chunk_features;
+  };
 
   /// Everything one glimpse leaves for backward, plus its outputs.
   struct StepCache {
@@ -85,7 +66,7 @@ class LookAroundModel {
     typename ViewgridDecoder<G, S>::Cache decode;
     Tensor pro_in;  ///< SENSE's (batch, 3) of a (batch, 4) proprioception
     Tensor image_features, pro_pre, pro_features, fused_in, f0, f1, f2, fused;
-    Tensor act_input, decode_input, l1_norm;
+    Tensor act_input, critic_input, decode_input, l1_norm;
     State state;        ///< (h_t, c_t) after this glimpse
     Tensor prediction;  ///< (batch, N*M*C*H*W), the viewgrid in the agent's frame
     Tensor logits;      ///< (batch, A), already divided by the temperature
@@ -101,7 +82,9 @@ class LookAroundModel {
         fuse_bn_(hidden, "fuse.3"),
         lstm_(hidden, hidden, "aggregate"),
         act_(act_width(options), Actions::size, "act"),
-        critic_(act_width(options), 1, "critic") {}
+        critic_(critic_width(options), 1, "critic"),
+        critic_fuse_(options.critic_full_observation ? CriticFuse<G, S>("critic_fuse")
+                                                     : CriticFuse<G, S>()) {}
 
   const ModelOptions& options() const { return options_; }
 
@@ -113,6 +96,7 @@ class LookAroundModel {
     lstm_.reset_parameters(options_.init, rng);
     act_.reset_parameters(options_.init, rng);
     critic_.reset_parameters(options_.init, rng);
+    if (options_.critic_full_observation) critic_fuse_.reset_parameters(options_.init, rng);
     decode_.reset_parameters(options_.init, rng);
   }
 
@@ -127,6 +111,7 @@ class LookAroundModel {
     fuse_bn_.set_training(on);
     act_.set_training(on);
     critic_.set_training(on);
+    critic_fuse_.set_training(on);
     decode_.set_training(on);
   }
 
@@ -135,10 +120,11 @@ class LookAroundModel {
   /// One glimpse. views: (batch, C*H*W) preprocessed; proprio: (batch, 3) = (d_elev, d_azim,
   /// elevation index) or (batch, 4) with the azimuth (rollout::proprio_tensor), which SENSE never
   /// sees and ACT needs with act_on_azimuth; t: 0-based glimpse index; prev: the state after the
-  /// previous glimpse.
+  /// previous glimpse. panorama: the episode's (encode_panorama), which the critic needs when it
+  /// sees the viewgrid (ModelOptions::critic_full_observation).
   void step(const Tensor& views, const Tensor& proprio, int t, const State& prev, StepCache& c,
-            StepParts parts = {}) {
-    check_inputs(views, proprio);
+            StepParts parts = {}, const Panorama* panorama = nullptr) {
+    check_inputs(views, proprio, parts, panorama);
     c.parts = parts;
     sense_.forward(views, c.image_features, c.sense);
     const Tensor& pro_in = proprio.cols() == proprio_features
@@ -167,7 +153,14 @@ class LookAroundModel {
       act_.forward(c.act_input, c.logits, c.act);
       if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
     }
-    if (parts.critic) critic_.forward(c.act_input, c.value, c.critic);
+    if (parts.critic && options_.critic_full_observation) {
+      c.critic_input.resize(h.rows(), critic_width(options_));
+      c.critic_input << h, proprio, Tensor::Constant(h.rows(), 1, static_cast<S>(t)),
+          panorama->features;
+      critic_.forward(c.critic_input, c.value, c.critic);
+    } else if (parts.critic) {
+      critic_.forward(c.act_input, c.value, c.critic);
+    }
     if (parts.decode) run_decoder(h, c.l1_norm, c.decode_input, c.prediction, c.decode);
   }
 
@@ -180,8 +173,10 @@ class LookAroundModel {
   /// given (null = none); dh, dc carry the gradient from later glimpses in and, on return, hold
   /// the gradient for the previous glimpse. Parameter gradients accumulate. SENSE and FUSE are
   /// skipped when all of their parameters are frozen.
+  /// With the critic seeing the viewgrid, the gradient for its panorama features is added into
+  /// d_panorama (zero-sized: set to it), for backward_panorama after the episode's last step.
   void backward_step(const StepCache& c, const Tensor* d_prediction, const Tensor* d_logits,
-                     const Tensor* d_value, Tensor& dh, Tensor& dc) {
+                     const Tensor* d_value, Tensor& dh, Tensor& dc, Tensor* d_panorama = nullptr) {
     const Eigen::Index batch = c.state.h.rows();
     if (dh.size() == 0) dh = Tensor::Zero(batch, hidden);
     if (dc.size() == 0) dc = Tensor::Zero(batch, hidden);
@@ -207,7 +202,20 @@ class LookAroundModel {
       act_.backward(g_logits_, &g_act_in_, c.act);
       any_head = true;
     }
-    if (d_value && c.parts.critic) {
+    if (d_value && c.parts.critic && options_.critic_full_observation) {
+      if (!d_panorama)
+        throw std::invalid_argument(
+            "LookAroundModel::backward_step: the critic sees the viewgrid: "
+            "its gradient needs d_panorama");
+      g_critic_in_.setZero(batch, critic_width(options_));
+      critic_.backward(*d_value, &g_critic_in_, c.critic);
+      if (!options_.detach_policy_input) dh_total_ += g_critic_in_.leftCols(hidden);
+      const auto features = g_critic_in_.rightCols(CriticFuse<G, S>::out_features);
+      if (d_panorama->size() == 0)
+        *d_panorama = features;
+      else
+        *d_panorama += features;
+    } else if (d_value && c.parts.critic) {
       critic_.backward(*d_value, &g_act_in_, c.critic);
       any_head = true;
     }
@@ -227,6 +235,35 @@ class LookAroundModel {
     sense_.backward(g_a_, c.sense, g_b_, g_c_);
     pro_relu_.backward(g_pro_, &g_a_, c.pro_relu);
     pro_.backward(g_a_, nullptr, c.pro);
+  }
+
+  /// The asymmetric critic's panorama of one episode: grids (batch, N*M*C*H*W), the viewgrids in
+  /// the target's frame (preprocessed), through SENSE and CriticFuse. SENSE is detached here, no
+  /// critic gradient reaches it: phase 2 freezes it anyway (as the published phase 2 leaves
+  /// sense_im out of its optimizer), and so no N*M views' convolution caches are kept per item;
+  /// it runs in chunks of 256 views to bound their memory.
+  void encode_panorama(const Tensor& grids, Panorama& p) {
+    if (!options_.critic_full_observation)
+      throw std::logic_error(
+          "LookAroundModel::encode_panorama: the critic does not see the "
+          "viewgrid (ModelOptions::critic_full_observation)");
+    if (grids.cols() != G::grid_size)
+      throw std::invalid_argument("LookAroundModel::encode_panorama: grids must be (batch, " +
+                                  std::to_string(G::grid_size) + ")");
+    // Row-major: each item's row is its N*M views one after the other.
+    const Eigen::Map<const Tensor> views(grids.data(), grids.rows() * G::views, G::view_size);
+    p.sense.resize(views.rows(), CriticFuse<G, S>::view_features);
+    for (Eigen::Index r = 0; r < views.rows(); r += 256) {
+      const Eigen::Index n = std::min<Eigen::Index>(256, views.rows() - r);
+      p.chunk = views.middleRows(r, n);
+      sense_.forward(p.chunk, p.chunk_features, p.sense_cache);
+      p.sense.middleRows(r, n) = p.chunk_features;
+    }
+    critic_fuse_.forward(p.sense, p.features, p.fuse);
+  }
+  /// CriticFuse's parameter gradients from the episode's summed d_panorama.
+  void backward_panorama(const Panorama& p, const Tensor& d_panorama) {
+    critic_fuse_.backward(d_panorama, p.fuse);
   }
 
   /// All learnable parameters, named as in the published PyTorch state_dict.
@@ -257,6 +294,7 @@ class LookAroundModel {
         break;
       case Part::critic:
         p = critic_.parameters();
+        if (options_.critic_full_observation) nn::append_parameters(p, critic_fuse_.parameters());
         break;
       case Part::decode:
         p = decode_.parameters();
@@ -266,10 +304,19 @@ class LookAroundModel {
   }
   /// Non-learnable state: the BatchNorm running statistics.
   nn::ParameterList<S> buffers() {
-    nn::ParameterList<S> b = fuse_bn_.buffers();
-    nn::append_parameters(b, act_.buffers());
-    nn::append_parameters(b, critic_.buffers());
-    nn::append_parameters(b, decode_.buffers());
+    nn::ParameterList<S> b;
+    for (Part part : {Part::fuse, Part::act, Part::critic, Part::decode})
+      nn::append_parameters(b, buffers(part));
+    return b;
+  }
+  nn::ParameterList<S> buffers(Part part) {
+    nn::ParameterList<S> b;
+    if (part == Part::fuse) b = fuse_bn_.buffers();
+    if (part == Part::act) b = act_.buffers();
+    if (part == Part::critic) b = critic_.buffers();
+    if (part == Part::critic && options_.critic_full_observation)
+      nn::append_parameters(b, critic_fuse_.buffers());
+    if (part == Part::decode) b = decode_.buffers();
     return b;
   }
 
@@ -293,7 +340,8 @@ class LookAroundModel {
     decode_.forward(input, prediction, cache);
   }
 
-  void check_inputs(const Tensor& views, const Tensor& proprio) const {
+  void check_inputs(const Tensor& views, const Tensor& proprio, StepParts parts,
+                    const Panorama* panorama) const {
     if (views.cols() != G::view_size)
       throw std::invalid_argument(
           "LookAroundModel::step: views have " + std::to_string(views.cols()) +
@@ -302,10 +350,18 @@ class LookAroundModel {
         proprio.rows() != views.rows())
       throw std::invalid_argument(
           "LookAroundModel::step: proprioception must be (batch, 3) or (batch, 4)");
-    if (options_.act_on_azimuth && proprio.cols() != proprio_features + 1)
+    // Only the heads read the azimuth: SENSE-only callers (the one-view tables) pass 3 columns.
+    const bool full_critic = parts.critic && options_.critic_full_observation;
+    if ((((parts.act || parts.critic) && options_.act_on_azimuth) || full_critic) &&
+        proprio.cols() != proprio_features + 1)
       throw std::invalid_argument(
-          "LookAroundModel::step: ModelOptions::act_on_azimuth needs the azimuth, a (batch, 4) "
-          "proprioception (rollout::proprio_tensor)");
+          std::string("LookAroundModel::step: ModelOptions::") +
+          (full_critic ? "critic_full_observation" : "act_on_azimuth") +
+          " needs the azimuth, a (batch, 4) proprioception (rollout::proprio_tensor)");
+    if (full_critic && (!panorama || panorama->features.rows() != views.rows()))
+      throw std::invalid_argument(
+          "LookAroundModel::step: the critic sees the viewgrid "
+          "(ModelOptions::critic_full_observation): pass the episode's encode_panorama");
   }
 
   ModelOptions options_;
@@ -318,11 +374,13 @@ class LookAroundModel {
   nn::BatchNorm1d<S> fuse_bn_;
   nn::LSTM<S> lstm_;
   PolicyHead<S> act_, critic_;
+  CriticFuse<G, S> critic_fuse_;  ///< empty unless ModelOptions::critic_full_observation
   ViewgridDecoder<G, S> decode_;
   Tensor decode_in_, decode_norm_;
   typename ViewgridDecoder<G, S>::Cache decode_cache_;
   // Backward's intermediate gradients, reused across calls.
-  Tensor dh_total_, dc_in_, g_dec_, g_logits_, g_act_in_, g_fused_, g_a_, g_b_, g_c_, g_pro_;
+  Tensor dh_total_, dc_in_, g_dec_, g_logits_, g_act_in_, g_critic_in_, g_fused_, g_a_, g_b_, g_c_,
+      g_pro_;
 };
 
 }  // namespace lookaround::model

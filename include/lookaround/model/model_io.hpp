@@ -2,9 +2,11 @@
 // name, the channel mean its inputs are centred with, and whole-file save and load.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -44,11 +46,13 @@ void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) 
 /// only when it differs from the default, so checkpoints of default models stay as they were.
 inline constexpr const char* known_elevation_key = "known_elevation";
 inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
+inline constexpr const char* critic_full_observation_key = "critic_full_observation";
 
 template <class S>
 void store_variant(const ModelOptions& o, Checkpoint<S>& ck) {
   if (!o.known_elevation) ck.meta[known_elevation_key] = "false";
   if (o.act_on_azimuth) ck.meta[act_on_azimuth_key] = "true";
+  if (o.critic_full_observation) ck.meta[critic_full_observation_key] = "true";
 }
 /// Throws unless the checkpoint was made with the model's setting of every option
 /// store_variant records (a missing entry is the default).
@@ -65,6 +69,9 @@ void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::st
   check(known_elevation_key, true, o.known_elevation, "its predictions are in another frame");
   check(act_on_azimuth_key, false, o.act_on_azimuth,
         "ACT's and the critic's inputs are 260 wide without the azimuth, 261 with it");
+  check(critic_full_observation_key, false, o.critic_full_observation,
+        "the critic seeing the viewgrid has the critic_fuse branch and a 517-wide input; "
+        "model::copy_weights moves the rest");
 }
 
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.
@@ -88,6 +95,24 @@ Checkpoint<S> load_weights(LookAroundModel<G, A, S>& model, const std::filesyste
   restore_tensors(model.parameters(), ck);
   restore_tensors(model.buffers(), ck);
   return ck;
+}
+
+/// Copies `from`'s parameters and buffers into `to`, except those of the parts listed, which
+/// `to` keeps: e.g. an asymmetric critic (ModelOptions::critic_full_observation, a wider
+/// critic and its panorama branch) starting phase 2 from a one-view model, whose critic never
+/// trained. Any other tensor of another shape is an error.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+void copy_weights(const LookAroundModel<G, A, S>& from, LookAroundModel<G, A, S>& to,
+                  std::initializer_list<Part> except = {}) {
+  const auto ck = weights_checkpoint(from);
+  nn::ParameterList<S> list;
+  for (Part part :
+       {Part::sense, Part::fuse, Part::aggregate, Part::act, Part::critic, Part::decode}) {
+    if (std::find(except.begin(), except.end(), part) != except.end()) continue;
+    nn::append_parameters(list, to.parameters(part));
+    nn::append_parameters(list, to.buffers(part));
+  }
+  restore_tensors(list, ck);
 }
 
 /// The channel mean in a checkpoint's metadata ("mean": comma-separated, exact doubles).

@@ -56,6 +56,11 @@ struct Rollout {
   /// none. Its caches are `observed`.
   Model* observer = nullptr;
   std::vector<typename Model::StepCache> observed;
+  /// The asymmetric critic's view of the episode's viewgrids (ModelOptions::
+  /// critic_full_observation), encoded once per training episode: `has_panorama`. Evaluation
+  /// and transfer, which compute no critic, never encode it.
+  typename Model::Panorama panorama;
+  bool has_panorama = false;
   Tensor views, proprio;       ///< scratch inputs
   typename Model::State zero;  ///< the state before the first glimpse
 
@@ -94,10 +99,13 @@ struct Rollout {
     shaped.assign(moves, Tensor::Zero(B, 1));
     from_model.assign(moves, 0);
     supervised.assign(moves, 0);
-    if (o.errors) {
+    // The critic runs on every glimpse but the last when the policy learns.
+    has_panorama = o.learn_policy && T > 1 && model.options().critic_full_observation;
+    if (o.errors || has_panorama) {
       targets.resize(B, G::grid_size);
       env.targets(targets.data());
     }
+    if (has_panorama) model.encode_panorama(targets, panorama);  // the target's frame
     if constexpr (Reward::active) reward.begin_episode(env, items, o.epoch);
     std::vector<S> extra(env.size());
     for (int t = 0; t < T; ++t) {
@@ -111,7 +119,7 @@ struct Rollout {
       const bool decode = o.decode == Decode::every_step || (last && o.decode == Decode::last_step);
       if (t == 0) zero = model.zero_state(B);
       model.step(views, proprio, t, t == 0 ? zero : steps[k - 1].state, c,
-                 {decode, heads, heads && o.learn_policy});
+                 {decode, heads, heads && o.learn_policy}, has_panorama ? &panorama : nullptr);
       if (observer)
         observer->step(views, proprio, t, t == 0 ? zero : observed[k - 1].state, observed[k],
                        {false, false, false});

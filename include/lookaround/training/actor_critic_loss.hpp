@@ -164,7 +164,7 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
   for (const auto& r : reward) stats.reward_sums.push_back(static_cast<double>(r.sum()));
   const bool train_critic = o.advantage != Advantage::average;
 
-  Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went;
+  Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went, d_panorama;
   int learned_steps = 0;
   const S inv_b = S(1) / static_cast<S>(B);
   for (int t = T - 1; t >= 0; --t) {
@@ -205,8 +205,10 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
       stats.critic += o.critic_coeff * static_cast<double>((c.value - ret[t]).squaredNorm()) / B;
       dv = &d_value;
     }
-    model.backward_step(c, &d_pred, dl, dv, dh, dc);
+    model.backward_step(c, &d_pred, dl, dv, dh, dc, ep.has_panorama ? &d_panorama : nullptr);
   }
+  // The asymmetric critic's panorama was encoded once: its gradient, summed over the steps.
+  if (ep.has_panorama && d_panorama.size() > 0) model.backward_panorama(ep.panorama, d_panorama);
   if (learned_steps > 0) stats.entropy /= learned_steps;
   return stats;
 }

@@ -123,6 +123,7 @@ class Trainer {
     if (o_.policy_lr > 0) {
       adam_->set_lr("act.", o_.policy_lr);
       adam_->set_lr("critic.", o_.policy_lr);
+      if (model_.options().critic_full_observation) adam_->set_lr("critic_fuse.", o_.policy_lr);
     }
   }
 
