@@ -88,6 +88,8 @@ TEST_CASE("cli11: what the agent knows and ACT sees (published knownElev, actOn*
 
 TEST_CASE("cli11: method rows and seeds", "[cli11]") {
   CHECK(parse("--rnd-rewards").rnd_rewards);
+  CHECK(parse("--asymmetric-critic").asymmetric_critic);
+  CHECK_FALSE(parse("").asymmetric_critic);
   CHECK(error_of("--rnd-rewards --no-sidekicks").find("--rnd-rewards") != std::string::npos);
   int seeds = 0;
   parse("--seeds 3", &seeds);
@@ -134,7 +136,8 @@ TEST_CASE("cli11: --help names every switch's published flag", "[cli11]") {
        {"published --T)", "published --start_view", "published --actOnElev False",
         "published --actOnTime False", "published --baselineType", "published --lambda_entropy",
         "published --reward_scale_expert", "published --T_sup", "published --greedy",
-        "published --actOnAzim True", "published --knownElev False"})
+        "published --actOnAzim True", "published --knownElev False",
+        "published --critic_full_obs True"})
     CHECK_THAT(help, Catch::Contains(published));
   for (const char* flag : {"--advantage", "--gae-lambda", "--rnd-rewards", "--seeds", "--budgets",
                            "--glimpses", "--eval-glimpses", "--eval-starts"})

@@ -42,7 +42,7 @@ endforeach()
 execute_process(COMMAND ${PROGRAM} --help RESULT_VARIABLE rc OUTPUT_VARIABLE help)
 foreach(flag reward-bonus reward-decay-every demo-start demo-drop-every glimpses eval-glimpses
              eval-starts no-act-elevation no-act-time advantage gae-lambda rnd-rewards seeds
-             budgets act-azimuth unknown-elevation)
+             budgets act-azimuth unknown-elevation asymmetric-critic)
   if(NOT rc EQUAL 0 OR NOT help MATCHES "--${flag} ")
     message(FATAL_ERROR "--help (exit ${rc}) does not list --${flag}:\n${help}")
   endif()
@@ -50,7 +50,7 @@ endforeach()
 foreach(published "published --T" "published eval.py --T" "published --start_view"
                   "published --actOnElev False" "published --actOnTime False"
                   "published --baselineType" "published --actOnAzim True"
-                  "published --knownElev False")
+                  "published --knownElev False" "published --critic_full_obs True")
   string(FIND "${help}" "${published}" at)
   if(at EQUAL -1)
     message(FATAL_ERROR "--help does not name '${published}':\n${help}")

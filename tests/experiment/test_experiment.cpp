@@ -90,22 +90,27 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
   s.rnd_epochs = 2;
   s.lookaround_epochs = 2;
   s.warmup_epochs = 1;
-  s.rnd_rewards = true;  // the reward sidekick's control as a row
+  s.rnd_rewards = true;        // the reward sidekick's control as a row
+  s.asymmetric_critic = true;  // and the asymmetric actor-critic
   std::string first_json, first_curves;
   std::map<std::string, double> first_seconds;
   {
     experiment::Experiment<XG> ex(s);
     const auto r = ex.run(data, test);
-    // one-view, rnd-actions, three heuristics, lookaround, two sidekicks, rnd-rewards
-    REQUIRE(r.names().size() == 9);
+    // one-view, rnd-actions, three heuristics, lookaround, two sidekicks, asymm-ac, rnd-rewards
+    REQUIRE(r.names().size() == 10);
+    CHECK(r.names()[8] == "asymm-ac");
     CHECK(r.names().back() == "lookaround+rnd-rewards");
+    REQUIRE(ex.asymmetric_model());
+    CHECK(ex.asymmetric_model()->options().critic_full_observation);
+    CHECK_FALSE(ex.lookaround().options().critic_full_observation);
     first_json = slurp(dir / "results.json");
     first_curves = slurp(dir / "convergence.csv");
     first_seconds = ex.seconds();
     for (const char* f :
          {"one_view.done", "rnd_actions.done", "lookaround.done", "lookaround_spl_reward.done",
-          "lookaround_spl_demo.done", "lookaround_rnd_rewards.done", "branch.ckpt", "episode_0.png",
-          "results.csv", "trajectories.json"})
+          "lookaround_spl_demo.done", "lookaround_rnd_rewards.done", "asymm_ac.done", "branch.ckpt",
+          "episode_0.png", "results.csv", "trajectories.json"})
       CHECK(std::filesystem::exists(dir / f));
     CHECK(ex.learned_epochs() == 2);
   }

@@ -163,6 +163,7 @@ class ExperimentFlags {
       throw std::invalid_argument(
           "--rnd-rewards is the reward sidekick's control: it needs the "
           "sidekicks (drop --no-sidekicks)");
+    s.asymmetric_critic = on("asymmetric-critic") || s.asymmetric_critic;
     s.own_baseline_models = on("own-baseline-models") || s.own_baseline_models;
     s.reward_sidekick.scale = real("reward-bonus", v("reward-bonus"), true);
     s.reward_sidekick.decay_every =
@@ -279,6 +280,10 @@ class ExperimentFlags {
          "also train lookaround+rnd-rewards, the reward sidekick's control: its bonus spread "
          "evenly over every view (the sidekicks paper's rnd-rewards; published "
          "create_spl_rew_scores.py --score_type 3 places random bumps instead)");
+    flag("asymmetric-critic",
+         "also train asymm-ac, lookaround whose critic also sees the whole viewgrid during "
+         "training (the sidekicks paper's asymmetric actor-critic; published --critic_full_obs "
+         "True)");
     option("reward-bonus", num(f.reward_sidekick.scale),
            "lookaround+spl-reward: extra reward for visiting a view of score 1 (published "
            "--reward_scale_expert)");

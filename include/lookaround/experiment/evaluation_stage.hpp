@@ -60,6 +60,8 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
     run(spl_reward, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
   if (auto* m = ex.spl_demo_model())
     run(spl_demo, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
+  if (auto* m = ex.asymmetric_model())  // its critic is not run: the same path as lookaround's
+    run(asymm_ac, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
   if (auto* m = ex.rnd_rewards_model())
     run(rnd_rewards, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
 

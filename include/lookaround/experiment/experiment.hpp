@@ -75,6 +75,7 @@ class Experiment {
     train_baselines(data);
     train_lookaround(data);
     if (s_.sidekicks) train_sidekicks(data);
+    train_asymmetric(data);
     write_convergence();
     evaluation::Results r;
     seconds_["evaluation"] = timed([&] { r = evaluate_all(test, data.mean()); });
@@ -175,6 +176,35 @@ class Experiment {
   void train_lookaround(const Dataset<G>& data) {
     train_learned(data, "lookaround", lookaround_, training::NoRewardShaping{},
                   training::NoImitation{});
+  }
+
+  /// asymm-ac (settings.asymmetric_critic): lookaround with a critic that also sees the whole
+  /// viewgrid in training. Its critic is wider than the branch checkpoint's, so it starts from
+  /// the one-view model (critic drawn afresh) with its own random-motion warm-up of as many
+  /// epochs as the shared branch.
+  void train_asymmetric(const Dataset<G>& data) {
+    if (!s_.asymmetric_critic) return;
+    model::ModelOptions mo = s_.model;
+    mo.critic_full_observation = true;
+    Model& m = asymmetric_.emplace(mo);
+    const std::string label = stage_label(asymm_ac);
+    stage(asymm_ac, label, m, [&](StageRecord& rec) {
+      Rng rng(s_.train.seed + 1);
+      m.reset_parameters(rng);
+      model::copy_weights(one_view_, m, {model::Part::critic});
+      auto o = fixed_options(label);
+      o.epochs = learned_epochs();
+      o.random_warmup_epochs = branch_epochs_;
+      o.policy_lr = s_.train.policy_lr;
+      o.start_elevations = s_.train.start_elevations;
+      o.greedy_validation = s_.greedy;
+      training::Trainer<G, A, float, policies::LearnedPolicy> t(m, o);
+      t.set_communicator(*comm_);
+      t.fit(data);
+      rec.curve = val_curve(t.history());
+      model::load_weights(m, t.best_checkpoint());
+      rec.checkpoint = t.best_checkpoint().filename().string();
+    });
   }
 
   /// lookaround+spl: the same training with the reward sidekick, then with the demonstration
@@ -280,6 +310,8 @@ class Experiment {
   /// The lookaround+spl models, null until train_sidekicks() ran.
   Model* spl_reward_model() { return spl_reward_ ? &*spl_reward_ : nullptr; }
   Model* spl_demo_model() { return spl_demo_ ? &*spl_demo_ : nullptr; }
+  /// asymm-ac's model, null unless settings.asymmetric_critic and train_asymmetric() ran.
+  Model* asymmetric_model() { return asymmetric_ ? &*asymmetric_ : nullptr; }
   /// lookaround+rnd-rewards' model, null unless settings.rnd_rewards and train_sidekicks() ran.
   Model* rnd_rewards_model() { return rnd_rewards_ ? &*rnd_rewards_ : nullptr; }
   /// Wall-clock seconds per stage (a resumed stage: the seconds it took when it ran).
@@ -396,7 +428,7 @@ class Experiment {
 
   ExperimentSettings s_;
   Model one_view_, rnd_, lookaround_;
-  std::optional<Model> spl_reward_, spl_demo_, rnd_rewards_;
+  std::optional<Model> spl_reward_, spl_demo_, rnd_rewards_, asymmetric_;
   std::map<std::string, Model> baselines_;  ///< the heuristics' own models, by row name
   int branch_epochs_ = 0;  ///< epochs of the rnd-actions checkpoint the learned methods start from
   std::vector<double> rnd_curve_;

@@ -16,6 +16,8 @@ inline const std::string spl_reward = "lookaround+spl-reward";
 inline const std::string spl_demo = "lookaround+spl-demo";
 /// The reward sidekick's control: its bonus spread evenly over every view.
 inline const std::string rnd_rewards = "lookaround+rnd-rewards";
+/// Asymmetric actor-critic: the critic also sees the whole viewgrid during training.
+inline const std::string asymm_ac = "asymm-ac";
 
 /// The heuristic baselines in table order, each with its policy: f(row name, policy).
 template <ViewgridGeometry G, class F>

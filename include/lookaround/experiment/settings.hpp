@@ -87,6 +87,9 @@ struct ExperimentSettings {
   /// Also train lookaround+rnd-rewards (needs sidekicks): the reward sidekick's control, its
   /// bonus spread evenly over every view (sidekicks::RewardSidekick::uniform_from_tables).
   bool rnd_rewards = false;
+  /// Also train asymm-ac (the sidekicks paper's asymmetric actor-critic, published
+  /// --critic_full_obs): lookaround whose critic also sees the whole viewgrid in training.
+  bool asymmetric_critic = false;
   /// On: large-action, peek-saliency and horizon-sweep each train their own model end to end with
   /// their own motions (as rnd-actions does with random ones, and the published code's
   /// demo-actions with the demonstrations), so no baseline is judged on a model that never saw its
