@@ -1,12 +1,15 @@
 // ConvTranspose2d: PyTorch's nn.ConvTranspose2d (square kernel, stride, padding, output_padding),
-// the adjoint of a convolution: GEMM to columns then col2im; its input gradient is a convolution.
+// the adjoint of a convolution: direct per-phase kernels for strides 1 and 2 with enough channels
+// (DECODE's up-convolutions), GEMM to columns then col2im otherwise.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
+#include "lookaround/nn/kernels/transposed_conv.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -30,7 +33,10 @@ class ConvTranspose2d {
         in_channels_(in_channels),
         weight_(name + ".weight", in_channels, geom_.rows()),
         bias_(name + ".bias", 1, out_channels),
-        lowered_(geom_, in_channels) {}
+        lowered_(geom_, in_channels) {
+    if (kernels::DirectTransposedConv<S>::suitable(geom_, in_channels))
+      direct_.emplace(geom_, in_channels);
+  }
 
   int in_channels() const { return in_channels_; }
   int out_channels() const { return geom_.channels; }
@@ -52,6 +58,9 @@ class ConvTranspose2d {
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
     check(x);
     y.resize(x.rows(), out_features());
+    if (direct_)
+      return direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(),
+                                  y.data());
     lowered_.grid_side(x.data(), x.rows(), weight_.value.data(), bias_.value.data(), y.data());
   }
   /// Training: as above, keeping what backward needs.
@@ -71,7 +80,10 @@ class ConvTranspose2d {
                                   std::to_string(out_features()));
     S* dw = weight_.frozen ? nullptr : weight_.grad.data();
     if (dx) dx->resize(batch, in_features());
-    if (dw || dx)
+    if (direct_ && (dw || dx))
+      direct_->run_backward(weight_.value.data(), cache.x.data(), dy.data(), batch, dw,
+                            dx ? dx->data() : nullptr);
+    else if (dw || dx)
       lowered_.image_side(dy.data(), batch, weight_.value.data(), dx ? dx->data() : nullptr,
                           nullptr, cache.x.data(), dw);
     if (!bias_.frozen)
@@ -112,7 +124,8 @@ class ConvTranspose2d {
   ConvGeometry geom_;
   int in_channels_ = 0;
   Parameter<S> weight_, bias_;
-  kernels::LoweredConv<S> lowered_;  // the convolution this layer is the adjoint of
+  kernels::LoweredConv<S> lowered_;  // the convolution this layer is the adjoint of, or
+  std::optional<kernels::DirectTransposedConv<S>> direct_;  // the direct kernels, when suitable
 };
 
 }  // namespace lookaround::nn

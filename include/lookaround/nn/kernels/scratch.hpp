@@ -29,6 +29,7 @@ struct PaddedBias {};            ///< a bias padded to whole register blocks
 struct PaddedImage {};           ///< an image copied into a zero border
 struct PaddedGradient {};        ///< an output gradient copied into a zero border
 struct ChannelsLastGradient {};  ///< an output gradient transposed to channels-last
+struct ChannelsLastInput {};     ///< a layer's input transposed to channels-last
 struct WeightGradPartials {};    ///< per-item partial weight gradients of the direct kernels
 struct BiasGradPartials {};      ///< per-item partial bias gradients of the direct kernels
 struct PoolPhases {};            ///< a plane's columns split by phase (column mod stride)
