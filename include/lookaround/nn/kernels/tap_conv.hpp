@@ -81,27 +81,35 @@ struct TapShape {
 
   /// dwt[(c * k*k + tap), o] += sum over the n samples and outputs (a, b) of
   ///   xp_j[c, a * step + ki, b * step + kj] * dyt_j[(a * cols + b), o]
-  /// for the k x k taps (ki, kj), where xp_j = xp + j * padded_size() are padded inputs and
-  /// dyt_j = dyt + j * rows * cols * out_c_pad output gradients stored channels-last.
+  /// for the k x k taps (ki, kj), the input channels c in [c_lo, c_hi) and the output channels o
+  /// of the register block starting at cb, where xp_j = xp + j * padded_size() are padded
+  /// inputs and dyt_j = dyt + j * rows * cols * out_c_pad output gradients stored channels-last.
+  /// Tiles (cb, c) are disjoint parts of dwt, so threads may run different tiles at once.
   void accumulate_weight_grad(int k, int step, int rows, int cols, const S* xp, const S* dyt, int n,
-                              S* dwt) const {
+                              int cb, int c_lo, int c_hi, S* dwt) const {
     const GradArgs a{rows, cols, step, n, xp, dyt, dwt};
-    switch (k) {
-      case 1:
-        return weight_grad<1>(a);
-      case 2:
-        return weight_grad<2>(a);
-      case 3:
-        return weight_grad<3>(a);
-      case 4:
-        return weight_grad<4>(a);
-      case 5:
-        return weight_grad<5>(a);
-      case 6:
-        return weight_grad<6>(a);
-      default:
-        return weight_grad<7>(a);
-    }
+    for (int c = c_lo; c < c_hi; ++c) switch (k) {
+        case 1:
+          weight_grad<1>(a, cb, c);
+          break;
+        case 2:
+          weight_grad<2>(a, cb, c);
+          break;
+        case 3:
+          weight_grad<3>(a, cb, c);
+          break;
+        case 4:
+          weight_grad<4>(a, cb, c);
+          break;
+        case 5:
+          weight_grad<5>(a, cb, c);
+          break;
+        case 6:
+          weight_grad<6>(a, cb, c);
+          break;
+        default:
+          weight_grad<7>(a, cb, c);
+      }
   }
   static constexpr int max_kernel = 7;
 
@@ -178,15 +186,12 @@ struct TapShape {
   };
 
   template <int K>
-  void weight_grad(const GradArgs& a) const {
+  void weight_grad(const GradArgs& a, int cb, int c) const {
     // Two kernel rows at a time keep 2 * K * vectors accumulators in registers for K <= 5.
     constexpr int rows = K <= 5 ? 2 : 1;
-    for (int cb = 0; cb < out_c_pad; cb += block)
-      for (int c = 0; c < in_c; ++c) {
-        int ki = 0;
-        for (; ki + rows <= K; ki += rows) weight_grad_rows<K, rows>(a, cb, c, ki);
-        for (; ki < K; ++ki) weight_grad_rows<K, 1>(a, cb, c, ki);
-      }
+    int ki = 0;
+    for (; ki + rows <= K; ki += rows) weight_grad_rows<K, rows>(a, cb, c, ki);
+    for (; ki < K; ++ki) weight_grad_rows<K, 1>(a, cb, c, ki);
   }
 
   template <int K, int G>

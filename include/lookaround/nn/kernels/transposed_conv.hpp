@@ -61,13 +61,13 @@ class DirectTransposedConv {
   }
 
   /// From the output gradient dy of `batch` samples and their inputs x: ACCUMULATES the weight
-  /// gradient into dw (when not null) and WRITES the input gradient dx (when not null). Items of
-  /// consecutive samples sum their own partial gradient and the items are added in order, so
-  /// results do not depend on the thread count.
+  /// gradient into dw (when not null) and WRITES the input gradient dx (when not null). Threads
+  /// split the weight gradient into disjoint tiles, each summed over the samples in a fixed
+  /// order, so results do not depend on the thread count and no partial copies are added up.
   void run_backward(const S* w, const S* x, const S* dy, Eigen::Index batch, S* dw, S* dx) const {
     const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk, pad_c = down_.out_c_pad;
-    const Eigen::Index taps = cols, part = Eigen::Index{taps} * pad_c;
     const Eigen::Index n_pix = Eigen::Index{g_.grid_h} * g_.grid_w;
+    const Eigen::Index padded = down_.padded_size(), grad = n_pix * pad_c;
     S* packed = nullptr;
     if (dx) {
       packed = scratch<buffer::PackedWeights, S>(Eigen::Index{down_.in_c} * kk * pad_c);
@@ -75,36 +75,38 @@ class DirectTransposedConv {
           conv_, [&](int c, int o, int tap) { return w[Eigen::Index{o} * cols + c * kk + tap]; },
           packed);
     }
-    const int items = static_cast<int>(std::min<Eigen::Index>(batch, max_items));
-    S* dwt = dw ? scratch<buffer::WeightGradPartials, S>(items * part) : nullptr;
-    if (dwt) std::fill(dwt, dwt + items * part, S(0));
-    for_each_item(items, [&](int item) {
-      const Eigen::Index lo = batch * item / items, hi = batch * (item + 1) / items;
-      const int n = static_cast<int>(hi - lo);
-      S* dyp = scratch<buffer::PaddedGradient, S>(n * down_.padded_size());
-      for (int j = 0; j < n; ++j)
-        down_.pad_image(dy + (lo + j) * image_stride(), g_.height, g_.width, g_.padding, g_.padding,
-                        dyp + j * down_.padded_size());
-      if (dx)
-        for (int j = 0; j < n; ++j)
-          down_.run(conv_, dyp + j * down_.padded_size(), packed, nullptr,
-                    dx + (lo + j) * grid_stride());
-      if (!dwt) return;
-      S* xt = scratch<buffer::ChannelsLastInput, S>(n * n_pix * pad_c);
-      std::fill(xt, xt + n * n_pix * pad_c, S(0));
-      for (int j = 0; j < n; ++j)
-        for (int c = 0; c < grid_c_; ++c)
-          for (Eigen::Index q = 0; q < n_pix; ++q)
-            xt[(j * n_pix + q) * pad_c + c] = x[(lo + j) * grid_stride() + c * n_pix + q];
-      down_.accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp, xt, n,
-                                   dwt + item * part);
+    // Every sample's padded gradient (and channels-last input) at once: the weight gradient's
+    // tiles each read all of them.
+    S* dyp = scratch<buffer::PaddedGradient, S>(batch * padded);
+    S* xt = dw ? scratch<buffer::ChannelsLastInput, S>(batch * grad) : nullptr;
+    for_each_item(static_cast<int>(batch), [&](int b) {
+      down_.pad_image(dy + b * image_stride(), g_.height, g_.width, g_.padding, g_.padding,
+                      dyp + b * padded);
+      if (dx) down_.run(conv_, dyp + b * padded, packed, nullptr, dx + b * grid_stride());
+      if (!xt) return;
+      S* t = xt + b * grad;
+      const S* in = x + b * grid_stride();
+      if (pad_c != grid_c_) std::fill(t, t + grad, S(0));
+      for (int c = 0; c < grid_c_; ++c)
+        for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
     });
-    if (!dwt) return;
-    using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
-    for (int item = 1; item < items; ++item)
-      Eigen::Map<Vec>(dwt, part) += Eigen::Map<const Vec>(dwt + item * part, part);
+    if (!dw) return;
+    S* dwt = scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c);
+    std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
+    // A tile: one register block of input channels times a group of output channels, summed
+    // over chunks of samples whose inputs and gradients stay in the core's cache.
+    constexpr int group = 8, chunk = 8;
+    const int blocks = pad_c / TapShape<S>::block, groups = (g_.channels + group - 1) / group;
+    for_each_item(blocks * groups, [&](int item) {
+      const int cb = item / groups * TapShape<S>::block, c_lo = item % groups * group;
+      const int c_hi = std::min(c_lo + group, g_.channels);
+      for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk)
+        down_.accumulate_weight_grad(
+            g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp + b0 * padded, xt + b0 * grad,
+            static_cast<int>(std::min<Eigen::Index>(chunk, batch - b0)), cb, c_lo, c_hi, dwt);
+    });
     for (int o = 0; o < grid_c_; ++o)
-      for (Eigen::Index t = 0; t < taps; ++t) dw[o * taps + t] += dwt[t * pad_c + o];
+      for (Eigen::Index t = 0; t < cols; ++t) dw[o * cols + t] += dwt[t * pad_c + o];
   }
 
  private:
@@ -177,10 +179,6 @@ class DirectTransposedConv {
     down_ = {g_.channels, hp,       wp, grid_c_, TapShape<S>::pad_channels(grid_c_),
              g_.grid_h,   g_.grid_w};
   }
-
-  // Items of the backward pass: enough for one stalled thread to cost little, few enough that
-  // their partial gradients stay small.
-  static constexpr Eigen::Index max_items = 8;
 
   ConvGeometry g_;
   int grid_c_ = 0, top_ = 0, left_ = 0;
