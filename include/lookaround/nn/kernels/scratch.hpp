@@ -33,6 +33,7 @@ struct ChannelsLastInput {};       ///< a layer's input transposed to channels-l
 struct WeightGradPartials {};      ///< per-item partial weight gradients of the direct kernels
 struct ChannelsLastWeightGrad {};  ///< a weight gradient, channels-last, before it is put in place
 struct BiasGradPartials {};        ///< per-item partial bias gradients of the direct kernels
+struct TapPartialSums {};          ///< a tap pass's sums over earlier chunks of input channels
 struct PoolPhases {};              ///< a plane's columns split by phase (column mod stride)
 struct PoolRow {};                 ///< one row of window sums or spread gradients
 }  // namespace buffer

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/simd.hpp"
 
 namespace lookaround::nn::kernels {
@@ -139,45 +140,63 @@ struct TapShape {
   }
 
   /// Step 0 means the pass's own (runtime) step, with R == 1.
+  ///
+  /// Why chunks of input channels: the packed weights of one register block of output channels
+  /// (in_c * taps * block values, 300 KB for DECODE's largest) are streamed once per block of
+  /// outputs; a chunk's weights stay in the L1 cache across all the pass's outputs instead. The
+  /// sums of earlier chunks wait in a small channels-last buffer (rows * wide * block values).
   template <int R, int Step>
   void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out) const {
     const int step = Step > 0 ? Step : p.step, taps = p.taps();
     const int* offsets = p.offsets.data();
     const Eigen::Index out_plane = Eigen::Index{out_h} * out_w;
     const int seg = Step > 0 ? R : 1, wide = Step > 0 ? p.wide : p.cols;
+    const int chunk = std::max(1, chunk_bytes / std::max(1, taps * block * int(sizeof(S))));
+    S* partial = chunk < in_c
+                     ? scratch<buffer::TapPartialSums, S>(Eigen::Index{p.rows} * wide * block)
+                     : nullptr;
     alignas(64) S tile[R * block];
     for (int cb = 0; cb < out_c_pad; cb += block)
-      for (int a = 0; a < p.rows; ++a)
-        for (int x0 = 0; x0 < wide; x0 += seg) {
-          Packet acc[R][vectors];
-          for (int v = 0; v < vectors; ++v) {
-            const Packet b = bias ? V::load(bias + cb + v * lanes) : V::zero();
-            for (int r = 0; r < R; ++r) acc[r][v] = b;
-          }
-          const S* wr = packed + cb;
-          const S* base = xp + Eigen::Index{a} * step * wp + Eigen::Index{x0} * step;
-          for (int c = 0; c < in_c; ++c, base += plane())
-            for (int t = 0; t < taps; ++t, wr += out_c_pad) {
-              const S* xr = base + offsets[t];
-              Packet wv[vectors];
-              for (int v = 0; v < vectors; ++v) wv[v] = V::load(wr + v * lanes);
-              for (int r = 0; r < R; ++r) {
-                const Packet xb = V::broadcast(xr[r * step]);
-                for (int v = 0; v < vectors; ++v) acc[r][v] = V::fmadd(wv[v], xb, acc[r][v]);
-              }
+      for (int c0 = 0; c0 < in_c; c0 += chunk) {
+        const int c1 = std::min(in_c, c0 + chunk);
+        for (int a = 0; a < p.rows; ++a)
+          for (int x0 = 0; x0 < wide; x0 += seg) {
+            S* sums = partial ? partial + (Eigen::Index{a} * wide + x0) * block : nullptr;
+            Packet acc[R][vectors];
+            for (int v = 0; v < vectors; ++v) {
+              const Packet b = bias ? V::load(bias + cb + v * lanes) : V::zero();
+              for (int r = 0; r < R; ++r)
+                acc[r][v] = c0 > 0 ? V::load(sums + r * block + v * lanes) : b;
             }
-          for (int r = 0; r < R; ++r)
-            for (int v = 0; v < vectors; ++v) V::store(tile + r * block + v * lanes, acc[r][v]);
-          const int valid = std::min(seg, p.cols - x0);
-          const int channels = std::min(block, out_c - cb);
-          const Eigen::Index first =
-              Eigen::Index{p.row0 + a * p.out_step} * out_w + p.col0 + x0 * p.out_step;
-          for (int o = 0; o < channels; ++o) {
-            S* row = out + (cb + o) * out_plane + first;
-            for (int r = 0; r < valid; ++r) row[r * p.out_step] = tile[r * block + o];
+            const S* wr = packed + Eigen::Index{c0} * taps * out_c_pad + cb;
+            const S* base = xp + c0 * plane() + Eigen::Index{a} * step * wp + x0 * step;
+            for (int c = c0; c < c1; ++c, base += plane())
+              for (int t = 0; t < taps; ++t, wr += out_c_pad) {
+                const S* xr = base + offsets[t];
+                Packet wv[vectors];
+                for (int v = 0; v < vectors; ++v) wv[v] = V::load(wr + v * lanes);
+                for (int r = 0; r < R; ++r) {
+                  const Packet xb = V::broadcast(xr[r * step]);
+                  for (int v = 0; v < vectors; ++v) acc[r][v] = V::fmadd(wv[v], xb, acc[r][v]);
+                }
+              }
+            S* dst = c1 < in_c ? sums : tile;
+            for (int r = 0; r < R; ++r)
+              for (int v = 0; v < vectors; ++v) V::store(dst + r * block + v * lanes, acc[r][v]);
+            if (c1 < in_c) continue;
+            const int valid = std::min(seg, p.cols - x0);
+            const int channels = std::min(block, out_c - cb);
+            const Eigen::Index first =
+                Eigen::Index{p.row0 + a * p.out_step} * out_w + p.col0 + x0 * p.out_step;
+            for (int o = 0; o < channels; ++o) {
+              S* row = out + (cb + o) * out_plane + first;
+              for (int r = 0; r < valid; ++r) row[r * p.out_step] = tile[r * block + o];
+            }
           }
-        }
+      }
   }
+  // The packed weights of one chunk of input channels (one register block of outputs).
+  static constexpr int chunk_bytes = 32 * 1024;
 
   struct GradArgs {
     int rows, cols, step, n;
