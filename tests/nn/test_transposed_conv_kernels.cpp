@@ -5,8 +5,12 @@
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 #include <catch2/catch.hpp>
+#include <lookaround/nn/chain.hpp>
 #include <lookaround/nn/conv_transpose2d.hpp>
+#include <lookaround/nn/conv_transpose2d_leaky_relu.hpp>
 #include <lookaround/nn/kernels/lowered_conv.hpp>
+#include <lookaround/nn/layer.hpp>
+#include <lookaround/nn/leaky_relu.hpp>
 #include <support/gradcheck.hpp>
 
 using namespace lookaround;
@@ -56,6 +60,41 @@ void check_against_lowered(const Shape& c, double tol) {
   CHECK(max_error(y, y_ref) < tol);
   CHECK(max_error(dx, dx_ref) < tol);
   CHECK(max_error(layer.weight().grad, dw_ref) < tol * c.batch);
+}
+
+// The fused layer against ConvTranspose2d -> LeakyReLU as a Chain with the same parameters.
+template <class S>
+void check_fused_against_chain(const Shape& c, double slope, double tol) {
+  Rng rng(31);
+  nn::ConvTranspose2d<S> conv(c.cin, c.cout, c.kernel, c.stride, c.padding, c.output_padding,
+                              c.height, c.width, "d");
+  conv.reset_parameters(nn::Init::pytorch, rng);
+  conv.bias().value = random_of<S>(1, c.cout, rng);
+  nn::ConvTranspose2dLeakyReLU<S> fused(conv, slope);
+  nn::Chain<nn::ConvTranspose2d<S>, nn::LeakyReLU<S>> chain(conv, nn::LeakyReLU<S>(slope));
+  const auto x = random_of<S>(c.batch, conv.in_features(), rng);
+  const auto dy = random_of<S>(c.batch, conv.out_features(), rng);
+  nn::Tensor<S> y1, y2, dx1, dx2, y_infer;
+  typename nn::ConvTranspose2dLeakyReLU<S>::Cache c1;
+  typename nn::Chain<nn::ConvTranspose2d<S>, nn::LeakyReLU<S>>::Cache c2;
+  fused.forward(x, y1, c1);
+  chain.forward(x, y2, c2);
+  fused.forward(x, y_infer);
+  fused.backward(dy, &dx1, c1);
+  chain.backward(dy, &dx2, c2);
+  CHECK(max_error(y1, y2) < tol);
+  CHECK(y_infer == y1);
+  CHECK(max_error(dx1, dx2) < tol);
+  CHECK(max_error(fused.conv().weight().grad, chain.template layer<0>().weight().grad) <
+        tol * c.batch);
+  CHECK(max_error(fused.conv().bias().grad, chain.template layer<0>().bias().grad) <
+        tol * c.batch * 100);
+  fused.conv().weight().frozen = true;
+  fused.conv().bias().frozen = true;
+  const nn::Tensor<S> w = fused.conv().weight().grad, b = fused.conv().bias().grad;
+  fused.backward(dy, nullptr, c1);
+  CHECK(fused.conv().weight().grad == w);
+  CHECK(fused.conv().bias().grad == b);
 }
 
 }  // namespace transposed_conv_kernels_test
@@ -137,4 +176,16 @@ TEST_CASE("ConvTranspose2d direct kernels: bit-identical for any thread count",
   layer.backward(r, &dx3, cache);  // input gradient only
   CHECK(dx3 == dx1);
   CHECK(g1 == layer.weight().grad);
+}
+
+TEST_CASE("ConvTranspose2dLeakyReLU equals ConvTranspose2d then LeakyReLU",
+          "[nn][conv_transpose2d][kernels]") {
+  static_assert(nn::ConstForwardLayer<nn::ConvTranspose2dLeakyReLU<float>>);
+  const Shape direct{3, 17, 19, 5, 2, 2, 1, 5, 3}, lowered{2, 3, 2, 5, 2, 2, 1, 4, 3};
+  check_fused_against_chain<float>(direct, 0.2, 1e-4);
+  check_fused_against_chain<double>(direct, 0.8, 1e-12);
+  check_fused_against_chain<double>(lowered, 0.2, 1e-12);
+  CHECK_THROWS_WITH(nn::ConvTranspose2dLeakyReLU<float>(
+                        nn::ConvTranspose2d<float>(2, 2, 3, 2, 1, 1, 4, 4, "up"), 0.0),
+                    Catch::Contains("up.weight: a fused LeakyReLU needs a positive finite slope"));
 }

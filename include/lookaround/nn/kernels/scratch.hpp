@@ -34,6 +34,7 @@ struct WeightGradPartials {};      ///< per-item partial weight gradients of the
 struct ChannelsLastWeightGrad {};  ///< a weight gradient, channels-last, before it is put in place
 struct BiasGradPartials {};        ///< per-item partial bias gradients of the direct kernels
 struct TapPartialSums {};          ///< a tap pass's sums over earlier chunks of input channels
+struct MaskedGradient {};          ///< an output gradient times an activation's derivative
 struct PoolPhases {};              ///< a plane's columns split by phase (column mod stride)
 struct PoolRow {};                 ///< one row of window sums or spread gradients
 }  // namespace buffer

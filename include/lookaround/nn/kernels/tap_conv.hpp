@@ -61,6 +61,18 @@ struct TapShape {
                   xp + c * plane() + Eigen::Index{y + top} * wp + left);
   }
 
+  /// As pad_image, of g = dy where y > 0 and slope * dy elsewhere: the input gradient of a
+  /// LeakyReLU(slope > 0) from its output y, whose sign is its input's.
+  void pad_masked(const S* dy, const S* y, S slope, int h, int w, int top, int left, S* xp) const {
+    std::fill(xp, xp + padded_size(), S(0));
+    for (int c = 0; c < in_c; ++c)
+      for (int r = 0; r < h; ++r) {
+        const Eigen::Index at = (Eigen::Index{c} * h + r) * w;
+        S* dst = xp + c * plane() + Eigen::Index{r + top} * wp + left;
+        for (int q = 0; q < w; ++q) dst[q] = y[at + q] > S(0) ? dy[at + q] : dy[at + q] * slope;
+      }
+  }
+
   /// Packs the weights of a pass, (in_c * taps) x out_c_pad: weight(c, o, tap) gives the entry
   /// input channel c contributes to output channel o through weight tap `tap` (ki * k + kj).
   template <class Weight>
@@ -73,11 +85,13 @@ struct TapShape {
           packed[(Eigen::Index{c} * taps + t) * out_c_pad + o] = weight(c, o, p.weight_tap[t]);
   }
 
-  /// Runs pass p on the padded input xp with its packed weights (bias: out_c_pad values, or null).
-  void run(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out) const {
-    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out);
-    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out);
-    run_segments<1, 0>(p, xp, packed, bias, out);  // any other stride: one output at a time
+  /// Runs pass p on the padded input xp with its packed weights (bias: out_c_pad values, or
+  /// null), each output v stored as v > 0 ? v : slope * v (a fused LeakyReLU; 1: none).
+  void run(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
+           S slope = S(1)) const {
+    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope);
+    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope);
+    run_segments<1, 0>(p, xp, packed, bias, out, slope);  // other strides: one output at a time
   }
 
   /// dwt[(c * k*k + tap), o] += sum over the n samples and outputs (a, b) of
@@ -118,24 +132,25 @@ struct TapShape {
   using Packet = typename V::Reg;
 
   template <int Step>
-  void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out) const {
+  void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
+                S slope) const {
     switch (p.seg) {
       case 1:
-        return run_segments<1, Step>(p, xp, packed, bias, out);
+        return run_segments<1, Step>(p, xp, packed, bias, out, slope);
       case 2:
-        return run_segments<2, Step>(p, xp, packed, bias, out);
+        return run_segments<2, Step>(p, xp, packed, bias, out, slope);
       case 3:
-        return run_segments<3, Step>(p, xp, packed, bias, out);
+        return run_segments<3, Step>(p, xp, packed, bias, out, slope);
       case 4:
-        return run_segments<4, Step>(p, xp, packed, bias, out);
+        return run_segments<4, Step>(p, xp, packed, bias, out, slope);
       case 5:
-        return run_segments<5, Step>(p, xp, packed, bias, out);
+        return run_segments<5, Step>(p, xp, packed, bias, out, slope);
       case 6:
-        return run_segments<6, Step>(p, xp, packed, bias, out);
+        return run_segments<6, Step>(p, xp, packed, bias, out, slope);
       case 7:
-        return run_segments<7, Step>(p, xp, packed, bias, out);
+        return run_segments<7, Step>(p, xp, packed, bias, out, slope);
       default:
-        return run_segments<8, Step>(p, xp, packed, bias, out);
+        return run_segments<8, Step>(p, xp, packed, bias, out, slope);
     }
   }
 
@@ -146,7 +161,8 @@ struct TapShape {
   /// outputs; a chunk's weights stay in the L1 cache across all the pass's outputs instead. The
   /// sums of earlier chunks wait in a small channels-last buffer (rows * wide * block values).
   template <int R, int Step>
-  void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out) const {
+  void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
+                    S slope) const {
     const int step = Step > 0 ? Step : p.step, taps = p.taps();
     const int* offsets = p.offsets.data();
     const Eigen::Index out_plane = Eigen::Index{out_h} * out_w;
@@ -190,7 +206,10 @@ struct TapShape {
                 Eigen::Index{p.row0 + a * p.out_step} * out_w + p.col0 + x0 * p.out_step;
             for (int o = 0; o < channels; ++o) {
               S* row = out + (cb + o) * out_plane + first;
-              for (int r = 0; r < valid; ++r) row[r * p.out_step] = tile[r * block + o];
+              for (int r = 0; r < valid; ++r) {
+                const S v = tile[r * block + o];
+                row[r * p.out_step] = v > S(0) ? v : v * slope;
+              }
             }
           }
       }

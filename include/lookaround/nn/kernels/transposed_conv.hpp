@@ -40,8 +40,10 @@ class DirectTransposedConv {
     plan_backward();
   }
 
-  /// WRITES image_b = the transposed convolution of grid_b plus bias, for `batch` samples.
-  void run_forward(const S* w, const S* bias, const S* grid, Eigen::Index batch, S* image) const {
+  /// WRITES image_b = the transposed convolution of grid_b plus bias, for `batch` samples, each
+  /// value v stored as v > 0 ? v : slope * v (a fused LeakyReLU; slope 1: none).
+  void run_forward(const S* w, const S* bias, const S* grid, Eigen::Index batch, S* image,
+                   S slope = S(1)) const {
     const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk;
     S* packed = scratch<buffer::PackedWeights, S>(packed_total_);
     for (std::size_t p = 0; p < phases_.size(); ++p)
@@ -56,7 +58,8 @@ class DirectTransposedConv {
       S* xp = scratch<buffer::PaddedImage, S>(up_.padded_size());
       up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
       for (std::size_t p = 0; p < phases_.size(); ++p)
-        up_.run(phases_[p], xp, packed + packed_at_[p], padded_bias, image + b * image_stride());
+        up_.run(phases_[p], xp, packed + packed_at_[p], padded_bias, image + b * image_stride(),
+                slope);
     });
   }
 
@@ -64,7 +67,10 @@ class DirectTransposedConv {
   /// gradient into dw (when not null) and WRITES the input gradient dx (when not null). Threads
   /// split the weight gradient into disjoint tiles, each summed over the samples in a fixed
   /// order, so results do not depend on the thread count and no partial copies are added up.
-  void run_backward(const S* w, const S* x, const S* dy, Eigen::Index batch, S* dw, S* dx) const {
+  /// With a fused LeakyReLU(slope) (y: the forward's output, else null) dy is first multiplied
+  /// by its derivative; db (when not null) ACCUMULATES the bias gradient.
+  void run_backward(const S* w, const S* x, const S* dy, Eigen::Index batch, S* dw, S* dx,
+                    const S* y = nullptr, S slope = S(1), S* db = nullptr) const {
     const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk, pad_c = down_.out_c_pad;
     const Eigen::Index n_pix = Eigen::Index{g_.grid_h} * g_.grid_w;
     const Eigen::Index padded = down_.padded_size(), grad = n_pix * pad_c;
@@ -79,9 +85,19 @@ class DirectTransposedConv {
     // tiles each read all of them.
     S* dyp = scratch<buffer::PaddedGradient, S>(batch * padded);
     S* xt = dw ? scratch<buffer::ChannelsLastInput, S>(batch * grad) : nullptr;
+    S* sums = db ? scratch<buffer::BiasGradPartials, S>(batch * g_.channels) : nullptr;
     for_each_item(static_cast<int>(batch), [&](int b) {
-      down_.pad_image(dy + b * image_stride(), g_.height, g_.width, g_.padding, g_.padding,
-                      dyp + b * padded);
+      S* gp = dyp + b * padded;
+      if (y)
+        down_.pad_masked(dy + b * image_stride(), y + b * image_stride(), slope, g_.height,
+                         g_.width, g_.padding, g_.padding, gp);
+      else
+        down_.pad_image(dy + b * image_stride(), g_.height, g_.width, g_.padding, g_.padding, gp);
+      if (sums)  // the border is zero: a plane's sum is its channel's
+        for (int c = 0; c < g_.channels; ++c)
+          sums[b * g_.channels + c] = Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>(
+                                          gp + c * down_.plane(), down_.plane())
+                                          .sum();
       if (dx) down_.run(conv_, dyp + b * padded, packed, nullptr, dx + b * grid_stride());
       if (!xt) return;
       S* t = xt + b * grad;
@@ -90,6 +106,9 @@ class DirectTransposedConv {
       for (int c = 0; c < grid_c_; ++c)
         for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
     });
+    if (sums)
+      for (Eigen::Index b = 0; b < batch; ++b)
+        for (int c = 0; c < g_.channels; ++c) db[c] += sums[b * g_.channels + c];
     if (!dw) return;
     S* dwt = scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c);
     std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
