@@ -22,20 +22,7 @@ void check_conv_gradients(const ConvCase& c) {
   Rng rng(11);
   nn::Conv2d<double> layer(c.cin, c.cout, c.kernel, c.stride, c.padding, c.height, c.width, "c");
   layer.reset_parameters(nn::Init::pytorch, rng);
-  auto x = random_tensor(c.batch, layer.in_features(), rng);
-  const auto r = random_tensor(c.batch, layer.out_features(), rng);
-  nn::Tensor<double> y, dx;
-  nn::Conv2d<double>::Cache cache;
-  layer.forward(x, y, cache);
-  layer.backward(r, &dx, cache);
-  const auto loss = [&] {
-    nn::Tensor<double> out;
-    layer.forward(x, out);
-    return weighted_sum(out, r);
-  };
-  CHECK(gradient_error(x, dx, loss) < 1e-6);
-  CHECK(gradient_error(layer.weight().value, layer.weight().grad, loss) < 1e-6);
-  CHECK(gradient_error(layer.bias().value, layer.bias().grad, loss) < 1e-6);
+  for (double e : layer_gradient_errors(layer, c.batch, rng)) CHECK(e < 1e-6);
 }
 
 }  // namespace

@@ -10,20 +10,7 @@ TEST_CASE("Linear gradients match finite differences", "[nn][linear][gradcheck]"
   Rng rng(1);
   nn::Linear<double> layer(7, 5, "fc");
   layer.reset_parameters(nn::Init::pytorch, rng);
-  auto x = random_tensor(4, 7, rng);
-  const auto r = random_tensor(4, 5, rng);
-  nn::Tensor<double> y, dx;
-  nn::Linear<double>::Cache cache;
-  layer.forward(x, y, cache);
-  layer.backward(r, &dx, cache);
-  const auto loss = [&] {
-    nn::Tensor<double> out;
-    layer.forward(x, out);
-    return weighted_sum(out, r);
-  };
-  CHECK(gradient_error(x, dx, loss) < 1e-6);
-  CHECK(gradient_error(layer.weight().value, layer.weight().grad, loss) < 1e-6);
-  CHECK(gradient_error(layer.bias().value, layer.bias().grad, loss) < 1e-6);
+  for (double e : layer_gradient_errors(layer, 4, rng)) CHECK(e < 1e-6);
 }
 
 TEST_CASE("Linear matches PyTorch", "[nn][linear][pytorch]") {

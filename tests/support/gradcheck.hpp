@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -56,6 +57,27 @@ inline nn::Tensor<double> random_tensor(Eigen::Index rows, Eigen::Index cols, Rn
 /// dL/dW covers the whole Jacobian contracted with a random direction.
 inline double weighted_sum(const nn::Tensor<double>& y, const nn::Tensor<double>& r) {
   return (y.array() * r.array()).sum();
+}
+
+/// Checks a layer with a weight and a bias (Linear, Conv2d, ConvTranspose2d, ...): dL/dx, dL/dW
+/// and dL/db of L = sum(y .* r) for a random batch against central differences; returns the
+/// three relative errors.
+template <class Layer>
+std::array<double, 3> layer_gradient_errors(Layer& layer, Eigen::Index batch, Rng& rng) {
+  auto x = random_tensor(batch, layer.in_features(), rng);
+  const auto r = random_tensor(batch, layer.out_features(), rng);
+  nn::Tensor<double> y, dx;
+  typename Layer::Cache cache;
+  layer.forward(x, y, cache);
+  layer.backward(r, &dx, cache);
+  const auto loss = [&] {
+    nn::Tensor<double> out;
+    layer.forward(x, out);
+    return weighted_sum(out, r);
+  };
+  return {gradient_error(x, dx, loss),
+          gradient_error(layer.weight().value, layer.weight().grad, loss),
+          gradient_error(layer.bias().value, layer.bias().grad, loss)};
 }
 
 }  // namespace lookaround::testing
