@@ -5,6 +5,7 @@ decay) in PyTorch with 1 and 2 threads, against benchmarks/train_step (lookaroun
 same iteration. Both are timed in the same run, one right after the other."""
 import pathlib
 import re
+import resource
 import subprocess
 import sys
 
@@ -81,5 +82,16 @@ def compare_train_step(args, torch_median_seconds):
     print("train_step: one iteration, B=32, T=4, sun360 (PyTorch %s)" % torch.__version__)
     print("  lookaround %.3f s   PyTorch 1 thread %.3f s, 2 threads %.3f s   ratio ours/best %.2f"
           % (ours, t1, t2, ours / best))
-    print("  lookaround act-only glimpse (batch 1): %.3f ms" % act_ms, flush=True)
+    print("  lookaround act-only glimpse (batch 1): %.3f ms" % act_ms)
+    figures = dict(re.findall(r"^(\w+) ([0-9.]+)$", out, re.M))
+    if "share_of_peak" in figures:
+        print("  lookaround %s GFLOP/s = %.0f %% of the FP32 peak an FMA loop reaches in its "
+              "process (%s GFLOP/s)" % (figures["train_step_gflops"],
+                                        100 * float(figures["share_of_peak"]),
+                                        figures["fp32_peak_gflops"]))
+    # Peak resident memory of each process; PyTorch's includes ~230 MiB that importing it and
+    # running one small matmul already take on this machine.
+    torch_peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print("  peak memory: lookaround %s MiB, this PyTorch process %.0f MiB"
+          % (figures.get("peak_memory_mib", "?"), torch_peak_mib), flush=True)
     return ours, t1, t2

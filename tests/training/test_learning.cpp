@@ -22,9 +22,9 @@ TEST_CASE("one-view pretraining halves the validation error on procedural scenes
   training::TrainOptions o;
   o.episode_length = 1;
   o.batch_size = 16;
-  // 12 epochs left clang 14's build at 0.52 of the start and g++ 12's at 0.48, and 16 left a
-  // g++ build whose DECODE kernels summed in another order at 0.52: the arithmetic's order
-  // moves the end by that much, so the margin must not hang on it (24: 0.44 there).
+  // 12 epochs left clang 14's build at 0.52 of the start and g++ 12's at 0.48, and 16 left
+  // g++ at 0.52 once DECODE's kernels summed in another order: the arithmetic's order moves the
+  // end by that much, so the margin must not hang on it (24: 0.44).
   o.epochs = 24;
   o.lr = 2e-3;
   o.progress = false;

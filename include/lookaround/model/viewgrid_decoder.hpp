@@ -9,8 +9,7 @@
 
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/nn/batch_norm1d.hpp"
-#include "lookaround/nn/chain.hpp"
-#include "lookaround/nn/conv_transpose2d.hpp"
+#include "lookaround/nn/conv_transpose2d_leaky_relu.hpp"
 #include "lookaround/nn/leaky_relu.hpp"
 #include "lookaround/nn/linear.hpp"
 
@@ -27,8 +26,8 @@ class ViewgridDecoder {
   static constexpr int up_in(int k) { return k == 0 ? 64 : (k == 1 ? 256 : 128); }
   static constexpr int up_out(int k) { return k == ups - 1 ? out_maps : up_in(k + 1); }
 
-  /// One scale step: a stride-2 ConvTranspose(5), then LeakyReLU.
-  using Up = nn::Chain<nn::ConvTranspose2d<S>, nn::LeakyReLU<S>>;
+  /// One scale step: a stride-2 ConvTranspose(5), then LeakyReLU, fused in one pass.
+  using Up = nn::ConvTranspose2dLeakyReLU<S>;
 
   struct Cache {
     typename nn::BatchNorm1d<S>::Cache bn;
@@ -48,7 +47,7 @@ class ViewgridDecoder {
 
   void reset_parameters(nn::Init init, Rng& rng) {
     fc_.reset_parameters(init, rng);
-    for (auto& u : up_) u.template layer<0>().reset_parameters(init, rng);
+    for (auto& u : up_) u.conv().reset_parameters(init, rng);
   }
   void set_training(bool on) { bn_.set_training(on); }
 
@@ -90,7 +89,7 @@ class ViewgridDecoder {
   static std::array<Up, ups> make_ups(const std::string& prefix, std::integer_sequence<int, k...>) {
     return {Up(nn::ConvTranspose2d<S>(up_in(k), up_out(k), 5, 2, 2, 1, 4 << k, 4 << k,
                                       prefix + "." + std::to_string(4 + 2 * k)),
-               nn::LeakyReLU<S>(k == ups - 1 ? S(0.8) : S(0.2)))...};
+               k == ups - 1 ? 0.8 : 0.2)...};
   }
 
   nn::BatchNorm1d<S> bn_;

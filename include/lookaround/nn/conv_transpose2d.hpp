@@ -1,12 +1,15 @@
 // ConvTranspose2d: PyTorch's nn.ConvTranspose2d (square kernel, stride, padding, output_padding),
-// the adjoint of a convolution: GEMM to columns then col2im; its input gradient is a convolution.
+// the adjoint of a convolution: direct per-phase kernels for strides 1 and 2 with enough channels
+// (DECODE's up-convolutions), GEMM to columns then col2im otherwise.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
+#include "lookaround/nn/kernels/transposed_conv.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -30,7 +33,10 @@ class ConvTranspose2d {
         in_channels_(in_channels),
         weight_(name + ".weight", in_channels, geom_.rows()),
         bias_(name + ".bias", 1, out_channels),
-        lowered_(geom_, in_channels) {}
+        lowered_(geom_, in_channels) {
+    if (kernels::DirectTransposedConv<S>::suitable(geom_, in_channels))
+      direct_.emplace(geom_, in_channels);
+  }
 
   int in_channels() const { return in_channels_; }
   int out_channels() const { return geom_.channels; }
@@ -52,6 +58,9 @@ class ConvTranspose2d {
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
     check(x);
     y.resize(x.rows(), out_features());
+    if (direct_)
+      return direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(),
+                                  y.data());
     lowered_.grid_side(x.data(), x.rows(), weight_.value.data(), bias_.value.data(), y.data());
   }
   /// Training: as above, keeping what backward needs.
@@ -63,25 +72,66 @@ class ConvTranspose2d {
   /// Accumulates dL/dW, dL/db (unless frozen) and writes dL/dx when dx is not null. The input
   /// gradient is the convolution of dy, sharing dy's columns with the weight gradient.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
-    const Eigen::Index batch = cache.x.rows();
-    if (dy.rows() != batch || dy.cols() != out_features())
-      throw std::invalid_argument(weight_.name + ": output gradient is " +
-                                  std::to_string(dy.rows()) + "x" + std::to_string(dy.cols()) +
-                                  ", expected " + std::to_string(batch) + "x" +
-                                  std::to_string(out_features()));
-    S* dw = weight_.frozen ? nullptr : weight_.grad.data();
-    if (dx) dx->resize(batch, in_features());
-    if (dw || dx)
-      lowered_.image_side(dy.data(), batch, weight_.value.data(), dx ? dx->data() : nullptr,
-                          nullptr, cache.x.data(), dw);
-    if (!bias_.frozen)
-      kernels::add_channel_sums(dy.data(), out_features(), batch, geom_.channels,
-                                Eigen::Index{geom_.height} * geom_.width, bias_.grad.data());
+    check_grad(dy, cache.x.rows());
+    run_backward(dy.data(), dx, cache.x);
+  }
+
+  /// For ConvTranspose2dLeakyReLU (conv_transpose2d_leaky_relu.hpp): forward followed by
+  /// LeakyReLU(slope), in the direct kernels' epilogue when they run.
+  void forward_leaky_relu(const Tensor<S>& x, Tensor<S>& y, S slope) const {
+    check(x);
+    y.resize(x.rows(), out_features());
+    if (direct_)
+      return direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(),
+                                  y.data(), slope);
+    lowered_.grid_side(x.data(), x.rows(), weight_.value.data(), bias_.value.data(), y.data());
+    for (Eigen::Index k = 0; k < y.size(); ++k)
+      y.data()[k] = leaky(y.data()[k], y.data()[k], slope);
+  }
+  /// The backward of forward_leaky_relu from its input x and output y (slope > 0, so y's sign
+  /// is the convolution's): the LeakyReLU's derivative is applied as dy is read.
+  void backward_leaky_relu(const Tensor<S>& dy, Tensor<S>* dx, const Tensor<S>& x,
+                           const Tensor<S>& y, S slope) {
+    check_grad(dy, x.rows());
+    check_grad(y, x.rows());
+    if (direct_) {
+      if (dx) dx->resize(x.rows(), in_features());
+      return direct_->run_backward(weight_.value.data(), x.data(), dy.data(), x.rows(),
+                                   weight_.frozen ? nullptr : weight_.grad.data(),
+                                   dx ? dx->data() : nullptr, y.data(), slope,
+                                   bias_.frozen ? nullptr : bias_.grad.data());
+    }
+    S* g = kernels::scratch<kernels::buffer::MaskedGradient, S>(dy.size());
+    for (Eigen::Index k = 0; k < dy.size(); ++k) g[k] = leaky(y.data()[k], dy.data()[k], slope);
+    run_backward(g, dx, x);
   }
 
   ParameterList<S> parameters() { return {&weight_, &bias_}; }
 
  private:
+  static S leaky(S sign, S v, S slope) { return sign > S(0) ? v : v * slope; }
+  void check_grad(const Tensor<S>& dy, Eigen::Index batch) const {
+    if (dy.rows() != batch || dy.cols() != out_features())
+      throw std::invalid_argument(weight_.name + ": output gradient is " +
+                                  std::to_string(dy.rows()) + "x" + std::to_string(dy.cols()) +
+                                  ", expected " + std::to_string(batch) + "x" +
+                                  std::to_string(out_features()));
+  }
+  /// backward from the output gradient dy (batch x out_features(), batch = x.rows()).
+  void run_backward(const S* dy, Tensor<S>* dx, const Tensor<S>& x) {
+    const Eigen::Index batch = x.rows();
+    S* dw = weight_.frozen ? nullptr : weight_.grad.data();
+    if (dx) dx->resize(batch, in_features());
+    if (direct_ && (dw || dx))
+      direct_->run_backward(weight_.value.data(), x.data(), dy, batch, dw,
+                            dx ? dx->data() : nullptr);
+    else if (dw || dx)
+      lowered_.image_side(dy, batch, weight_.value.data(), dx ? dx->data() : nullptr, nullptr,
+                          x.data(), dw);
+    if (!bias_.frozen)
+      kernels::add_channel_sums(dy, out_features(), batch, geom_.channels,
+                                Eigen::Index{geom_.height} * geom_.width, bias_.grad.data());
+  }
   static ConvGeometry make_geometry(int in_channels, int out_channels, int kernel, int stride,
                                     int padding, int output_padding, int in_height, int in_width,
                                     const std::string& name) {
@@ -112,7 +162,8 @@ class ConvTranspose2d {
   ConvGeometry geom_;
   int in_channels_ = 0;
   Parameter<S> weight_, bias_;
-  kernels::LoweredConv<S> lowered_;  // the convolution this layer is the adjoint of
+  kernels::LoweredConv<S> lowered_;  // the convolution this layer is the adjoint of, or
+  std::optional<kernels::DirectTransposedConv<S>> direct_;  // the direct kernels, when suitable
 };
 
 }  // namespace lookaround::nn

@@ -20,19 +20,23 @@ S* scratch(Eigen::Index n) {
 
 /// The tags: what each buffer holds.
 namespace buffer {
-struct Columns {};               ///< a column matrix (im2col of a group of samples)
-struct GroupedGrid {};           ///< grid-side blocks of a group of samples, side by side
-struct GroupedProduct {};        ///< a GEMM's product before it is scattered to samples
-struct GradientPartials {};      ///< per-chunk partial parameter gradients
-struct PackedWeights {};         ///< weights packed in register blocks (shared by the workers)
-struct PaddedBias {};            ///< a bias padded to whole register blocks
-struct PaddedImage {};           ///< an image copied into a zero border
-struct PaddedGradient {};        ///< an output gradient copied into a zero border
-struct ChannelsLastGradient {};  ///< an output gradient transposed to channels-last
-struct WeightGradPartials {};    ///< per-item partial weight gradients of the direct kernels
-struct BiasGradPartials {};      ///< per-item partial bias gradients of the direct kernels
-struct PoolPhases {};            ///< a plane's columns split by phase (column mod stride)
-struct PoolRow {};               ///< one row of window sums or spread gradients
+struct Columns {};                 ///< a column matrix (im2col of a group of samples)
+struct GroupedGrid {};             ///< grid-side blocks of a group of samples, side by side
+struct GroupedProduct {};          ///< a GEMM's product before it is scattered to samples
+struct GradientPartials {};        ///< per-chunk partial parameter gradients
+struct PackedWeights {};           ///< weights packed in register blocks (shared by the workers)
+struct PaddedBias {};              ///< a bias padded to whole register blocks
+struct PaddedImage {};             ///< an image copied into a zero border
+struct PaddedGradient {};          ///< an output gradient copied into a zero border
+struct ChannelsLastGradient {};    ///< an output gradient transposed to channels-last
+struct ChannelsLastInput {};       ///< a layer's input transposed to channels-last
+struct WeightGradPartials {};      ///< per-item partial weight gradients of the direct kernels
+struct ChannelsLastWeightGrad {};  ///< a weight gradient, channels-last, before it is put in place
+struct BiasGradPartials {};        ///< per-item partial bias gradients of the direct kernels
+struct TapPartialSums {};          ///< a tap pass's sums over earlier chunks of input channels
+struct MaskedGradient {};          ///< an output gradient times an activation's derivative
+struct PoolPhases {};              ///< a plane's columns split by phase (column mod stride)
+struct PoolRow {};                 ///< one row of window sums or spread gradients
 }  // namespace buffer
 
 }  // namespace lookaround::nn::kernels

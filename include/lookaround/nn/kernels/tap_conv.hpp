@@ -1,0 +1,268 @@
+// TapConv: register-blocked convolution kernels over a list of taps (offsets into a zero-bordered
+// input), for any stride, and the matching weight gradient: the building blocks of the direct
+// ConvTranspose2d (transposed_conv.hpp), which needs no column matrix.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <vector>
+
+#include "lookaround/nn/kernels/scratch.hpp"
+#include "lookaround/nn/kernels/simd.hpp"
+
+namespace lookaround::nn::kernels {
+
+/// One pass of a convolution written as taps: for outputs (a, b) with a < rows, b < cols,
+///   out[o, row0 + a * out_step, col0 + b * out_step] =
+///     bias[o] + sum_{c, t} packed[(c * taps + t), o] * xp[c, a * step, b * step + offsets[t]]
+/// where xp is an in_c x hp x wp zero-bordered input (offsets[t] already include the tap's row).
+/// A stride-s convolution is one pass with step s over all k*k taps; a transposed convolution
+/// is s*s passes of step 1 (its output phases), each over the taps that reach that phase.
+struct TapPass {
+  int rows = 0, cols = 0, step = 1;
+  int row0 = 0, col0 = 0, out_step = 1;
+  int seg = 1, wide = 0;        ///< outputs per register block along a row; cols rounded up to seg
+  std::vector<int> offsets;     ///< per tap: row * wp + column in the padded plane
+  std::vector<int> weight_tap;  ///< per tap: ki * k + kj, the weight entry it multiplies
+
+  static constexpr int max_seg = 8;
+  /// Splits cols into equal segments of at most max_seg (the last segment reads past cols into
+  /// the border, which the padded plane must cover: wide outputs per row).
+  void set_segments() {
+    const int segments = std::max(1, (cols + max_seg - 1) / max_seg);
+    seg = std::max(1, (cols + segments - 1) / segments);
+    wide = segments * seg;
+  }
+  int taps() const { return static_cast<int>(offsets.size()); }
+};
+
+/// The shapes a TapPass runs over: the padded input and the output, channels padded to whole
+/// register blocks on the output side.
+template <class S>
+struct TapShape {
+  using V = Simd<S>;
+  static constexpr int lanes = V::lanes;
+  static constexpr int vectors = 2;  // output-channel packets per register block
+  static constexpr int block = lanes * vectors;
+
+  int in_c = 0, hp = 0, wp = 0;                        ///< padded input
+  int out_c = 0, out_c_pad = 0, out_h = 0, out_w = 0;  ///< output planes
+
+  Eigen::Index plane() const { return Eigen::Index{hp} * wp; }
+  Eigen::Index padded_size() const { return Eigen::Index{in_c} * plane(); }
+  static int pad_channels(int c) { return (c + block - 1) / block * block; }
+
+  /// Copies an in_c x h x w image into xp at (top, left) of each zero-bordered plane.
+  void pad_image(const S* image, int h, int w, int top, int left, S* xp) const {
+    std::fill(xp, xp + padded_size(), S(0));
+    for (int c = 0; c < in_c; ++c)
+      for (int y = 0; y < h; ++y)
+        std::copy(image + (Eigen::Index{c} * h + y) * w, image + (Eigen::Index{c} * h + y + 1) * w,
+                  xp + c * plane() + Eigen::Index{y + top} * wp + left);
+  }
+
+  /// As pad_image, of g = dy where y > 0 and slope * dy elsewhere: the input gradient of a
+  /// LeakyReLU(slope > 0) from its output y, whose sign is its input's.
+  void pad_masked(const S* dy, const S* y, S slope, int h, int w, int top, int left, S* xp) const {
+    std::fill(xp, xp + padded_size(), S(0));
+    for (int c = 0; c < in_c; ++c)
+      for (int r = 0; r < h; ++r) {
+        const Eigen::Index at = (Eigen::Index{c} * h + r) * w;
+        S* dst = xp + c * plane() + Eigen::Index{r + top} * wp + left;
+        for (int q = 0; q < w; ++q) dst[q] = y[at + q] > S(0) ? dy[at + q] : dy[at + q] * slope;
+      }
+  }
+
+  /// Packs the weights of a pass, (in_c * taps) x out_c_pad: weight(c, o, tap) gives the entry
+  /// input channel c contributes to output channel o through weight tap `tap` (ki * k + kj).
+  template <class Weight>
+  void pack(const TapPass& p, Weight&& weight, S* packed) const {
+    const int taps = p.taps();
+    std::fill(packed, packed + Eigen::Index{in_c} * taps * out_c_pad, S(0));
+    for (int c = 0; c < in_c; ++c)
+      for (int t = 0; t < taps; ++t)
+        for (int o = 0; o < out_c; ++o)
+          packed[(Eigen::Index{c} * taps + t) * out_c_pad + o] = weight(c, o, p.weight_tap[t]);
+  }
+
+  /// Runs pass p on the padded input xp with its packed weights (bias: out_c_pad values, or
+  /// null), each output v stored as v > 0 ? v : slope * v (a fused LeakyReLU; 1: none).
+  void run(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
+           S slope = S(1)) const {
+    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope);
+    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope);
+    run_segments<1, 0>(p, xp, packed, bias, out, slope);  // other strides: one output at a time
+  }
+
+  /// dwt[(c * k*k + tap), o] += sum over the n samples and outputs (a, b) of
+  ///   xp_j[c, a * step + ki, b * step + kj] * dyt_j[(a * cols + b), o]
+  /// for the k x k taps (ki, kj), the input channels c in [c_lo, c_hi) and the output channels o
+  /// of the register block starting at cb, where xp_j = xp + j * padded_size() are padded
+  /// inputs and dyt_j = dyt + j * rows * cols * out_c_pad output gradients stored channels-last.
+  /// Tiles (cb, c) are disjoint parts of dwt, so threads may run different tiles at once.
+  void accumulate_weight_grad(int k, int step, int rows, int cols, const S* xp, const S* dyt, int n,
+                              int cb, int c_lo, int c_hi, S* dwt) const {
+    const GradArgs a{rows, cols, step, n, xp, dyt, dwt};
+    for (int c = c_lo; c < c_hi; ++c) switch (k) {
+        case 1:
+          weight_grad<1>(a, cb, c);
+          break;
+        case 2:
+          weight_grad<2>(a, cb, c);
+          break;
+        case 3:
+          weight_grad<3>(a, cb, c);
+          break;
+        case 4:
+          weight_grad<4>(a, cb, c);
+          break;
+        case 5:
+          weight_grad<5>(a, cb, c);
+          break;
+        case 6:
+          weight_grad<6>(a, cb, c);
+          break;
+        default:
+          weight_grad<7>(a, cb, c);
+      }
+  }
+  static constexpr int max_kernel = 7;
+
+ private:
+  using Packet = typename V::Reg;
+
+  template <int Step>
+  void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
+                S slope) const {
+    switch (p.seg) {
+      case 1:
+        return run_segments<1, Step>(p, xp, packed, bias, out, slope);
+      case 2:
+        return run_segments<2, Step>(p, xp, packed, bias, out, slope);
+      case 3:
+        return run_segments<3, Step>(p, xp, packed, bias, out, slope);
+      case 4:
+        return run_segments<4, Step>(p, xp, packed, bias, out, slope);
+      case 5:
+        return run_segments<5, Step>(p, xp, packed, bias, out, slope);
+      case 6:
+        return run_segments<6, Step>(p, xp, packed, bias, out, slope);
+      case 7:
+        return run_segments<7, Step>(p, xp, packed, bias, out, slope);
+      default:
+        return run_segments<8, Step>(p, xp, packed, bias, out, slope);
+    }
+  }
+
+  /// Step 0 means the pass's own (runtime) step, with R == 1.
+  ///
+  /// Why chunks of input channels: the packed weights of one register block of output channels
+  /// (in_c * taps * block values, 300 KB for DECODE's largest) are streamed once per block of
+  /// outputs; a chunk's weights stay in the L1 cache across all the pass's outputs instead. The
+  /// sums of earlier chunks wait in a small channels-last buffer (rows * wide * block values).
+  template <int R, int Step>
+  void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
+                    S slope) const {
+    const int step = Step > 0 ? Step : p.step, taps = p.taps();
+    const int* offsets = p.offsets.data();
+    const Eigen::Index out_plane = Eigen::Index{out_h} * out_w;
+    const int seg = Step > 0 ? R : 1, wide = Step > 0 ? p.wide : p.cols;
+    const int chunk = std::max(1, chunk_bytes / std::max(1, taps * block * int(sizeof(S))));
+    S* partial = chunk < in_c
+                     ? scratch<buffer::TapPartialSums, S>(Eigen::Index{p.rows} * wide * block)
+                     : nullptr;
+    alignas(64) S tile[R * block];
+    for (int cb = 0; cb < out_c_pad; cb += block)
+      for (int c0 = 0; c0 < in_c; c0 += chunk) {
+        const int c1 = std::min(in_c, c0 + chunk);
+        for (int a = 0; a < p.rows; ++a)
+          for (int x0 = 0; x0 < wide; x0 += seg) {
+            S* sums = partial ? partial + (Eigen::Index{a} * wide + x0) * block : nullptr;
+            Packet acc[R][vectors];
+            for (int v = 0; v < vectors; ++v) {
+              const Packet b = bias ? V::load(bias + cb + v * lanes) : V::zero();
+              for (int r = 0; r < R; ++r)
+                acc[r][v] = c0 > 0 ? V::load(sums + r * block + v * lanes) : b;
+            }
+            const S* wr = packed + Eigen::Index{c0} * taps * out_c_pad + cb;
+            const S* base = xp + c0 * plane() + Eigen::Index{a} * step * wp + x0 * step;
+            for (int c = c0; c < c1; ++c, base += plane())
+              for (int t = 0; t < taps; ++t, wr += out_c_pad) {
+                const S* xr = base + offsets[t];
+                Packet wv[vectors];
+                for (int v = 0; v < vectors; ++v) wv[v] = V::load(wr + v * lanes);
+                for (int r = 0; r < R; ++r) {
+                  const Packet xb = V::broadcast(xr[r * step]);
+                  for (int v = 0; v < vectors; ++v) acc[r][v] = V::fmadd(wv[v], xb, acc[r][v]);
+                }
+              }
+            S* dst = c1 < in_c ? sums : tile;
+            for (int r = 0; r < R; ++r)
+              for (int v = 0; v < vectors; ++v) V::store(dst + r * block + v * lanes, acc[r][v]);
+            if (c1 < in_c) continue;
+            const int valid = std::min(seg, p.cols - x0);
+            const int channels = std::min(block, out_c - cb);
+            const Eigen::Index first =
+                Eigen::Index{p.row0 + a * p.out_step} * out_w + p.col0 + x0 * p.out_step;
+            for (int o = 0; o < channels; ++o) {
+              S* row = out + (cb + o) * out_plane + first;
+              for (int r = 0; r < valid; ++r) {
+                const S v = tile[r * block + o];
+                row[r * p.out_step] = v > S(0) ? v : v * slope;
+              }
+            }
+          }
+      }
+  }
+  // The packed weights of one chunk of input channels (one register block of outputs).
+  static constexpr int chunk_bytes = 32 * 1024;
+
+  struct GradArgs {
+    int rows, cols, step, n;
+    const S *xp, *dyt;
+    S* dwt;
+  };
+
+  template <int K>
+  void weight_grad(const GradArgs& a, int cb, int c) const {
+    // Two kernel rows at a time keep 2 * K * vectors accumulators in registers for K <= 5.
+    constexpr int rows = K <= 5 ? 2 : 1;
+    int ki = 0;
+    for (; ki + rows <= K; ki += rows) weight_grad_rows<K, rows>(a, cb, c, ki);
+    for (; ki < K; ++ki) weight_grad_rows<K, 1>(a, cb, c, ki);
+  }
+
+  template <int K, int G>
+  void weight_grad_rows(const GradArgs& a, int cb, int c, int ki0) const {
+    Packet acc[G][K][vectors];
+    for (int g = 0; g < G; ++g)
+      for (int j = 0; j < K; ++j)
+        for (int v = 0; v < vectors; ++v) acc[g][j][v] = V::zero();
+    const Eigen::Index grad_size = Eigen::Index{a.rows} * a.cols * out_c_pad;
+    for (int s = 0; s < a.n; ++s)
+      for (int y = 0; y < a.rows; ++y) {
+        const S* xr =
+            a.xp + s * padded_size() + c * plane() + (Eigen::Index{y} * a.step + ki0) * wp;
+        const S* d = a.dyt + s * grad_size + Eigen::Index{y} * a.cols * out_c_pad + cb;
+        for (int x = 0; x < a.cols; ++x, d += out_c_pad, xr += a.step) {
+          Packet dv[vectors];
+          for (int v = 0; v < vectors; ++v) dv[v] = V::load(d + v * lanes);
+          for (int g = 0; g < G; ++g)
+            for (int j = 0; j < K; ++j) {
+              const Packet xb = V::broadcast(xr[g * wp + j]);
+              for (int v = 0; v < vectors; ++v) acc[g][j][v] = V::fmadd(dv[v], xb, acc[g][j][v]);
+            }
+        }
+      }
+    for (int g = 0; g < G; ++g)
+      for (int j = 0; j < K; ++j) {
+        S* dst = a.dwt + ((Eigen::Index{c} * K + ki0 + g) * K + j) * out_c_pad + cb;
+        for (int v = 0; v < vectors; ++v) {
+          S* q = dst + v * lanes;
+          V::store(q, V::add(V::load(q), acc[g][j][v]));
+        }
+      }
+  }
+};
+
+}  // namespace lookaround::nn::kernels

@@ -1,0 +1,211 @@
+// DirectTransposedConv: ConvTranspose2d on the tap kernels (tap_conv.hpp) — its forward as one
+// stride-1 pass per output phase, its input gradient as a strided convolution, its weight
+// gradient accumulated in registers — with no column matrix and no col2im scatter.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <vector>
+
+#include "lookaround/nn/kernels/conv_geometry.hpp"
+#include "lookaround/nn/kernels/direct_conv.hpp"
+#include "lookaround/nn/kernels/scratch.hpp"
+#include "lookaround/nn/kernels/tap_conv.hpp"
+
+namespace lookaround::nn::kernels {
+
+/// Why phases: output row Y = s * a + py of a stride-s transposed convolution is reached only by
+/// kernel rows ki = (py + p) mod s + s * t, from input rows a + (py + p) / s - t. Each of the s*s
+/// output phases is therefore an ordinary stride-1 convolution of the input with the taps of
+/// that phase, about k*k / s^2 of them: the multiply-adds of the GEMM, without the column
+/// matrix it writes and col2im then scatters (as large as the output times k*k / s^2).
+///
+/// The geometry is that of the convolution the layer is the adjoint of (conv_geometry.hpp):
+/// the image side is the layer's output, the grid side (grid_c channels) its input. Weights as
+/// ConvTranspose2d stores them, (grid_c, channels * k*k) row-major.
+template <class S>
+class DirectTransposedConv {
+ public:
+  /// Strides 1 and 2 and kernels up to 7 with channel counts that fill most of a register block;
+  /// otherwise the caller lowers to GEMMs.
+  static bool suitable(const ConvGeometry& g, int grid_c) {
+    constexpr int block = TapShape<S>::block;
+    return g.stride <= 2 && g.kernel <= TapShape<S>::max_kernel && grid_c * 2 >= block &&
+           g.channels * 2 >= block;
+  }
+
+  DirectTransposedConv() = default;
+  DirectTransposedConv(const ConvGeometry& g, int grid_c) : g_(g), grid_c_(grid_c) {
+    plan_forward();
+    plan_backward();
+  }
+
+  /// WRITES image_b = the transposed convolution of grid_b plus bias, for `batch` samples, each
+  /// value v stored as v > 0 ? v : slope * v (a fused LeakyReLU; slope 1: none).
+  void run_forward(const S* w, const S* bias, const S* grid, Eigen::Index batch, S* image,
+                   S slope = S(1)) const {
+    const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk;
+    S* packed = scratch<buffer::PackedWeights, S>(packed_total_);
+    for (std::size_t p = 0; p < phases_.size(); ++p)
+      up_.pack(
+          phases_[p],
+          [&](int c, int o, int tap) { return w[Eigen::Index{c} * cols + o * kk + tap]; },
+          packed + packed_at_[p]);
+    S* padded_bias = scratch<buffer::PaddedBias, S>(up_.out_c_pad);
+    std::fill(padded_bias, padded_bias + up_.out_c_pad, S(0));
+    std::copy(bias, bias + g_.channels, padded_bias);
+    for_each_item(static_cast<int>(batch), [&](int b) {
+      S* xp = scratch<buffer::PaddedImage, S>(up_.padded_size());
+      up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
+      for (std::size_t p = 0; p < phases_.size(); ++p)
+        up_.run(phases_[p], xp, packed + packed_at_[p], padded_bias, image + b * image_stride(),
+                slope);
+    });
+  }
+
+  /// From the output gradient dy of `batch` samples and their inputs x: ACCUMULATES the weight
+  /// gradient into dw (when not null) and WRITES the input gradient dx (when not null). Threads
+  /// split the weight gradient into disjoint tiles, each summed over the samples in a fixed
+  /// order, so results do not depend on the thread count and no partial copies are added up.
+  /// With a fused LeakyReLU(slope) (y: the forward's output, else null) dy is first multiplied
+  /// by its derivative; db (when not null) ACCUMULATES the bias gradient.
+  void run_backward(const S* w, const S* x, const S* dy, Eigen::Index batch, S* dw, S* dx,
+                    const S* y = nullptr, S slope = S(1), S* db = nullptr) const {
+    const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk, pad_c = down_.out_c_pad;
+    const Eigen::Index n_pix = Eigen::Index{g_.grid_h} * g_.grid_w;
+    const Eigen::Index padded = down_.padded_size(), grad = n_pix * pad_c;
+    S* packed = nullptr;
+    if (dx) {
+      packed = scratch<buffer::PackedWeights, S>(Eigen::Index{down_.in_c} * kk * pad_c);
+      down_.pack(
+          conv_, [&](int c, int o, int tap) { return w[Eigen::Index{o} * cols + c * kk + tap]; },
+          packed);
+    }
+    // Every sample's padded gradient (and channels-last input) at once: the weight gradient's
+    // tiles each read all of them.
+    S* dyp = scratch<buffer::PaddedGradient, S>(batch * padded);
+    S* xt = dw ? scratch<buffer::ChannelsLastInput, S>(batch * grad) : nullptr;
+    S* sums = db ? scratch<buffer::BiasGradPartials, S>(batch * g_.channels) : nullptr;
+    for_each_item(static_cast<int>(batch), [&](int b) {
+      S* gp = dyp + b * padded;
+      if (y)
+        down_.pad_masked(dy + b * image_stride(), y + b * image_stride(), slope, g_.height,
+                         g_.width, g_.padding, g_.padding, gp);
+      else
+        down_.pad_image(dy + b * image_stride(), g_.height, g_.width, g_.padding, g_.padding, gp);
+      if (sums)  // the border is zero: a plane's sum is its channel's
+        for (int c = 0; c < g_.channels; ++c)
+          sums[b * g_.channels + c] = Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>(
+                                          gp + c * down_.plane(), down_.plane())
+                                          .sum();
+      if (dx) down_.run(conv_, dyp + b * padded, packed, nullptr, dx + b * grid_stride());
+      if (!xt) return;
+      S* t = xt + b * grad;
+      const S* in = x + b * grid_stride();
+      if (pad_c != grid_c_) std::fill(t, t + grad, S(0));
+      for (int c = 0; c < grid_c_; ++c)
+        for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
+    });
+    if (sums)
+      for (Eigen::Index b = 0; b < batch; ++b)
+        for (int c = 0; c < g_.channels; ++c) db[c] += sums[b * g_.channels + c];
+    if (!dw) return;
+    S* dwt = scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c);
+    std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
+    // A tile: one register block of input channels times a group of output channels, summed
+    // over chunks of samples whose inputs and gradients stay in the core's cache.
+    constexpr int group = 8, chunk = 8;
+    const int blocks = pad_c / TapShape<S>::block, groups = (g_.channels + group - 1) / group;
+    for_each_item(blocks * groups, [&](int item) {
+      const int cb = item / groups * TapShape<S>::block, c_lo = item % groups * group;
+      const int c_hi = std::min(c_lo + group, g_.channels);
+      for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk)
+        down_.accumulate_weight_grad(
+            g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp + b0 * padded, xt + b0 * grad,
+            static_cast<int>(std::min<Eigen::Index>(chunk, batch - b0)), cb, c_lo, c_hi, dwt);
+    });
+    for (int o = 0; o < grid_c_; ++o)
+      for (Eigen::Index t = 0; t < cols; ++t) dw[o * cols + t] += dwt[t * pad_c + o];
+  }
+
+ private:
+  Eigen::Index image_stride() const { return g_.image_size(); }
+  Eigen::Index grid_stride() const { return Eigen::Index{grid_c_} * g_.cols(); }
+
+  /// One output phase along an axis: its outputs, the first kernel tap reaching it, the input
+  /// offset of that tap and the number of taps.
+  struct Phase {
+    int outputs, first_tap, shift, taps;
+  };
+  Phase phase(int ph, int extent) const {
+    const int s = g_.stride, k = g_.kernel;
+    const int first = (ph + g_.padding) % s;
+    return {ph < extent ? (extent - ph + s - 1) / s : 0, first, (ph + g_.padding) / s,
+            first < k ? (k - 1 - first) / s + 1 : 0};
+  }
+
+  void plan_forward() {
+    const int s = g_.stride, k = g_.kernel;
+    top_ = left_ = 0;
+    for (int ph = 0; ph < s; ++ph) {
+      top_ = std::max(top_, phase(ph, g_.height).taps - 1 - phase(ph, g_.height).shift);
+      left_ = std::max(left_, phase(ph, g_.width).taps - 1 - phase(ph, g_.width).shift);
+    }
+    int hp = top_ + g_.grid_h, wp = left_ + g_.grid_w;
+    for (int py = 0; py < s; ++py)
+      for (int px = 0; px < s; ++px) {
+        const Phase y = phase(py, g_.height), x = phase(px, g_.width);
+        if (y.outputs == 0 || x.outputs == 0) continue;
+        TapPass p;
+        p.rows = y.outputs;
+        p.cols = x.outputs;
+        p.row0 = py;
+        p.col0 = px;
+        p.out_step = s;
+        p.set_segments();
+        hp = std::max(hp, top_ + y.outputs + y.shift);
+        wp = std::max(wp, left_ + p.wide + x.shift);
+        phases_.push_back(p);
+      }
+    up_ = {grid_c_,   hp,      wp, g_.channels, TapShape<S>::pad_channels(g_.channels),
+           g_.height, g_.width};
+    packed_total_ = 0;
+    for (TapPass& p : phases_) {
+      const Phase y = phase(p.row0, g_.height), x = phase(p.col0, g_.width);
+      for (int t = 0; t < y.taps; ++t)
+        for (int u = 0; u < x.taps; ++u) {
+          p.offsets.push_back((y.shift - t + top_) * wp + x.shift - u + left_);
+          p.weight_tap.push_back((y.first_tap + s * t) * k + x.first_tap + s * u);
+        }
+      packed_at_.push_back(packed_total_);
+      packed_total_ += Eigen::Index{grid_c_} * p.taps() * up_.out_c_pad;
+    }
+  }
+
+  void plan_backward() {
+    const int s = g_.stride, k = g_.kernel;
+    conv_.rows = g_.grid_h;
+    conv_.cols = g_.grid_w;
+    conv_.step = s;
+    conv_.set_segments();
+    const int hp = std::max(g_.padding + g_.height, (g_.grid_h - 1) * s + k);
+    const int wp = std::max(g_.padding + g_.width, (conv_.wide - 1) * s + k);
+    for (int ki = 0; ki < k; ++ki)
+      for (int kj = 0; kj < k; ++kj) {
+        conv_.offsets.push_back(ki * wp + kj);
+        conv_.weight_tap.push_back(ki * k + kj);
+      }
+    down_ = {g_.channels, hp,       wp, grid_c_, TapShape<S>::pad_channels(grid_c_),
+             g_.grid_h,   g_.grid_w};
+  }
+
+  ConvGeometry g_;
+  int grid_c_ = 0, top_ = 0, left_ = 0;
+  TapShape<S> up_, down_;        // forward (grid -> image) and input gradient (image -> grid)
+  std::vector<TapPass> phases_;  // forward: one pass per output phase
+  std::vector<Eigen::Index> packed_at_;  // where each phase's packed weights start
+  Eigen::Index packed_total_ = 0;
+  TapPass conv_;  // input gradient: the strided convolution over all k*k taps
+};
+
+}  // namespace lookaround::nn::kernels
