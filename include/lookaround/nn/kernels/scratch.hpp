@@ -11,9 +11,13 @@ namespace lookaround::nn::kernels {
 /// The calling thread's buffer named by Tag, holding at least n values afterwards (contents
 /// unspecified). A buffer stays valid until the next call with the same tag on the same
 /// thread, so a kernel gives each value it keeps alive at once its own tag.
+///
+/// Buffers start on Eigen's largest packet alignment: Eigen's reductions over a Map peel to the
+/// first aligned packet, so on malloc's 16-byte addresses a sum's rounding would depend on
+/// where the buffer happened to land, and two processes (MPI ranks) would differ in the last bit.
 template <class Tag, class S>
 S* scratch(Eigen::Index n) {
-  thread_local std::vector<S> buffer;
+  thread_local std::vector<S, Eigen::aligned_allocator<S>> buffer;
   if (buffer.size() < static_cast<std::size_t>(n)) buffer.resize(static_cast<std::size_t>(n));
   return buffer.data();
 }
