@@ -59,6 +59,11 @@ TEST_CASE("Linear: frozen parameters keep their gradient, wrong width is an erro
   CHECK(layer.bias().grad(0, 0) == 2.0f);
   CHECK_THROWS_WITH(layer.forward(nn::Tensor<float>::Ones(2, 4), y),
                     Catch::Contains("fc.weight: input has 4 features, expected 3"));
+  // An output gradient of another shape is refused before any gradient is touched.
+  const nn::Tensor<float> bias_grad = layer.bias().grad;
+  CHECK_THROWS_WITH(layer.backward(nn::Tensor<float>::Ones(3, 2), &dx, cache),
+                    Catch::Contains("fc.weight: output gradient is 3x2, expected 2x2"));
+  CHECK(layer.bias().grad == bias_grad);
   CHECK(layer.parameters().size() == 2);
   CHECK(layer.parameters()[0]->name == "fc.weight");
 }

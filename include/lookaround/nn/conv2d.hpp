@@ -10,6 +10,7 @@
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/kernels/direct_conv.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
+#include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -103,18 +104,11 @@ class Conv2d {
             conv_output_size(in_width, kernel, stride, padding, name)};
   }
   void check_grad(const Tensor<S>& dy, Eigen::Index batch) const {
-    if (dy.rows() != batch || dy.cols() != out_features())
-      throw std::invalid_argument(weight_.name + ": output gradient is " +
-                                  std::to_string(dy.rows()) + "x" + std::to_string(dy.cols()) +
-                                  ", expected " + std::to_string(batch) + "x" +
-                                  std::to_string(out_features()));
+    check_output_gradient(weight_.name, dy, batch, out_features());
   }
   void check(const Tensor<S>& x) const {
-    if (x.cols() != in_features())
-      throw std::invalid_argument(
-          weight_.name + ": input has " + std::to_string(x.cols()) + " features, expected " +
-          std::to_string(in_features()) + " (" + std::to_string(geom_.channels) + "x" +
-          std::to_string(geom_.height) + "x" + std::to_string(geom_.width) + ")");
+    check_input_features(weight_.name, x, in_features(),
+                         chw(geom_.channels, geom_.height, geom_.width));
   }
   ConvGeometry geom_;
   int out_channels_ = 0;

@@ -10,6 +10,7 @@
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
 #include "lookaround/nn/kernels/transposed_conv.hpp"
+#include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -111,11 +112,7 @@ class ConvTranspose2d {
  private:
   static S leaky(S sign, S v, S slope) { return sign > S(0) ? v : v * slope; }
   void check_grad(const Tensor<S>& dy, Eigen::Index batch) const {
-    if (dy.rows() != batch || dy.cols() != out_features())
-      throw std::invalid_argument(weight_.name + ": output gradient is " +
-                                  std::to_string(dy.rows()) + "x" + std::to_string(dy.cols()) +
-                                  ", expected " + std::to_string(batch) + "x" +
-                                  std::to_string(out_features()));
+    check_output_gradient(weight_.name, dy, batch, out_features());
   }
   /// backward from the output gradient dy (batch x out_features(), batch = x.rows()).
   void run_backward(const S* dy, Tensor<S>* dx, const Tensor<S>& x) {
@@ -153,11 +150,8 @@ class ConvTranspose2d {
     return {out_channels, oh, ow, kernel, stride, padding, in_height, in_width};
   }
   void check(const Tensor<S>& x) const {
-    if (x.cols() != in_features())
-      throw std::invalid_argument(
-          weight_.name + ": input has " + std::to_string(x.cols()) + " features, expected " +
-          std::to_string(in_features()) + " (" + std::to_string(in_channels_) + "x" +
-          std::to_string(geom_.grid_h) + "x" + std::to_string(geom_.grid_w) + ")");
+    check_input_features(weight_.name, x, in_features(),
+                         chw(in_channels_, geom_.grid_h, geom_.grid_w));
   }
   ConvGeometry geom_;
   int in_channels_ = 0;

@@ -17,9 +17,11 @@ template <class S>
 class ConvTranspose2dLeakyReLU {
  public:
   using Scalar = S;
-  /// What backward needs: the input and the output (whose sign is the pre-activation's).
+  /// What backward needs: the convolution's (its input) and the output, whose sign is the
+  /// pre-activation's.
   struct Cache {
-    Tensor<S> x, y;
+    typename ConvTranspose2d<S>::Cache conv;
+    Tensor<S> y;
   };
 
   ConvTranspose2dLeakyReLU(ConvTranspose2d<S> conv, double negative_slope)
@@ -40,13 +42,13 @@ class ConvTranspose2dLeakyReLU {
   /// Training: as above, keeping the input and the output for backward.
   void forward(const Tensor<S>& x, Tensor<S>& y, Cache& cache) const {
     conv_.forward_leaky_relu(x, y, slope_);
-    cache.x = x;
+    cache.conv.x = x;
     cache.y = y;
   }
   /// Accumulates the convolution's parameter gradients (unless frozen) and writes dL/dx when dx
   /// is not null.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
-    conv_.backward_leaky_relu(dy, dx, cache.x, cache.y, slope_);
+    conv_.backward_leaky_relu(dy, dx, cache.conv.x, cache.y, slope_);
   }
 
   ParameterList<S> parameters() { return conv_.parameters(); }

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -45,6 +46,7 @@ class Linear {
   }
   /// Accumulates dL/dW, dL/db (unless frozen) and writes dL/dx when dx is not null.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
+    check_output_gradient(weight_.name, dy, cache.x.rows(), out_);
     if (!weight_.frozen) weight_.grad.noalias() += dy.transpose() * cache.x;
     if (!bias_.frozen) bias_.grad.row(0) += dy.colwise().sum();
     if (dx) dx->noalias() = dy * weight_.value;
@@ -53,11 +55,7 @@ class Linear {
   ParameterList<S> parameters() { return {&weight_, &bias_}; }
 
  private:
-  void check(const Tensor<S>& x) const {
-    if (x.cols() != in_)
-      throw std::invalid_argument(weight_.name + ": input has " + std::to_string(x.cols()) +
-                                  " features, expected " + std::to_string(in_));
-  }
+  void check(const Tensor<S>& x) const { check_input_features(weight_.name, x, in_); }
   int in_ = 0, out_ = 0;
   Parameter<S> weight_, bias_;
 };
