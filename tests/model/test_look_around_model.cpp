@@ -111,6 +111,29 @@ TEST_CASE("frozen SENSE and FUSE get no gradient while the rest still learns", "
   for (auto* p : m.parameters(model::Part::decode)) CHECK_FALSE(p->grad.isZero());
 }
 
+TEST_CASE("a frozen SENSE keeps no caches, gives the same outputs, refuses a late unfreeze",
+          "[model]") {
+  Rng rng(6);
+  TinyModel m;
+  m.reset_parameters(rng);
+  const Inputs in = make_inputs(1, 3, rng);
+  TinyModel::StepCache live, frozen;
+  const auto s0 = m.zero_state(3);
+  m.step(in.views[0], in.proprio[0], 0, s0, live);
+  m.set_frozen(model::Part::sense, true);
+  m.step(in.views[0], in.proprio[0], 0, s0, frozen);
+  CHECK(live.sense_cached);
+  CHECK_FALSE(frozen.sense_cached);
+  CHECK(live.sense.first_out.size() > 0);
+  CHECK(frozen.sense.first_out.size() == 0);
+  CHECK(frozen.image_features == live.image_features);
+  CHECK(frozen.prediction == live.prediction);
+  m.set_frozen(model::Part::sense, false);
+  nn::Tensor<double> dh, dc;
+  CHECK_THROWS_WITH(m.backward_step(frozen, &in.r_pred[0], nullptr, nullptr, dh, dc),
+                    Catch::Contains("SENSE was frozen"));
+}
+
 TEST_CASE("parameter names follow the published state_dict", "[model]") {
   model::LookAroundModel<sun360, paper_actions, float> m;
   std::vector<std::string> names;

@@ -81,6 +81,20 @@ class ImageEncoder {
     fc_relu_.forward(c.fc_out, y, c.fc_relu);
   }
 
+  /// The same without caches: inference, or a frozen SENSE in training (its backward never
+  /// runs), whose caches would be most of a glimpse's memory below DECODE. Same values.
+  void forward(const nn::Tensor<S>& x, nn::Tensor<S>& y) const {
+    thread_local std::array<nn::Tensor<S>, 2> buffers;  // one pass ends before the next starts
+    first_.forward(x, buffers[0]);
+    std::size_t at = 0;
+    for (const auto& stage : stages_) {
+      stage.forward(buffers[at], buffers[1 - at]);
+      at = 1 - at;
+    }
+    fc_.forward(buffers[at], buffers[1 - at]);
+    fc_relu_.forward(buffers[1 - at], y);
+  }
+
   /// Accumulates parameter gradients; writes dx when not null (it never is needed for images).
   void backward(const nn::Tensor<S>& dy, const Cache& c, nn::Tensor<S>& scratch_a,
                 nn::Tensor<S>& scratch_b) {

@@ -49,7 +49,6 @@ class LookAroundModel {
     Tensor sense;     ///< (batch * N*M, 256) SENSE features of every view
     Tensor features;  ///< (batch, 256), the critic's extra input
     typename CriticFuse<G, S>::Cache fuse;
-    typename ImageEncoder<G, S>::Cache sense_cache;
     Tensor chunk, chunk_features;
   };
 
@@ -71,6 +70,9 @@ class LookAroundModel {
     Tensor prediction;  ///< (batch, N*M*C*H*W), the viewgrid in the agent's frame
     Tensor logits;      ///< (batch, A), already divided by the temperature
     Tensor value;       ///< (batch, 1)
+    /// DECODE's gradient for h when backward_decoder ran (training's eager decoder), else empty.
+    Tensor dh_decoded;
+    bool sense_cached = false;  ///< SENSE kept its caches (it was not frozen)
     StepParts parts;
   };
 
@@ -126,7 +128,13 @@ class LookAroundModel {
             StepParts parts = {}, const Panorama* panorama = nullptr) {
     check_inputs(views, proprio, parts, panorama);
     c.parts = parts;
-    sense_.forward(views, c.image_features, c.sense);
+    c.dh_decoded.resize(0, 0);  // a new forward: no eager decoder gradient yet
+    // A frozen SENSE never runs backward: no caches (phase 2 freezes it).
+    c.sense_cached = !frozen(Part::sense);
+    if (c.sense_cached)
+      sense_.forward(views, c.image_features, c.sense);
+    else
+      sense_.forward(views, c.image_features);
     const Tensor& pro_in = proprio.cols() == proprio_features
                                ? proprio
                                : (c.pro_in = proprio.leftCols(proprio_features));
@@ -181,18 +189,11 @@ class LookAroundModel {
     if (dh.size() == 0) dh = Tensor::Zero(batch, hidden);
     if (dc.size() == 0) dc = Tensor::Zero(batch, hidden);
     dh_total_ = dh;
-    if (d_prediction && c.parts.decode) {
-      decode_.backward(*d_prediction, g_dec_, c.decode);
-      if (options_.normalize_decoder_input) {
-        // y = h / n with n = sum |h|: dh = dy / n - sign(h) (dy . h) / n^2.
-        const Tensor& h = c.state.h;
-        const auto n = c.l1_norm.col(0).array();
-        const auto dot = (g_dec_.array() * h.array()).rowwise().sum();
-        const auto sign = h.array().sign();
-        dh_total_.array() += g_dec_.array().colwise() / n - sign.colwise() * (dot / (n * n));
-      } else {
-        dh_total_ += g_dec_;
-      }
+    if (c.dh_decoded.size() > 0) {
+      dh_total_ += c.dh_decoded;
+    } else if (d_prediction && c.parts.decode) {
+      decoder_gradient(c, *d_prediction, g_h_);
+      dh_total_ += g_h_;
     }
     g_act_in_.setZero(batch, act_width(options_));
     bool any_head = false;
@@ -229,12 +230,26 @@ class LookAroundModel {
     fuse_relu_.backward(g_b_, &g_a_, c.fuse_relu);
     fuse0_.backward(g_a_, &g_b_, c.fuse0);
     if (frozen(Part::sense)) return;
+    if (!c.sense_cached)
+      throw std::logic_error(
+          "LookAroundModel::backward_step: SENSE was frozen when this glimpse ran forward, so "
+          "it kept no caches; unfreeze it before the forward pass");
     const Eigen::Index img = c.image_features.cols();
     g_a_ = g_b_.leftCols(img);
     g_pro_ = g_b_.rightCols(g_b_.cols() - img);
     sense_.backward(g_a_, c.sense, g_b_, g_c_);
     pro_relu_.backward(g_pro_, &g_a_, c.pro_relu);
     pro_.backward(g_a_, nullptr, c.pro);
+  }
+
+  /// DECODE's backward for this glimpse alone, right after its step: accumulates DECODE's
+  /// parameter gradients and keeps its gradient for h in c.dh_decoded, which backward_step
+  /// then adds (and passing it d_prediction again would not run DECODE twice). With it a
+  /// training rollout needs no glimpse's DECODE caches after that glimpse (rollout.hpp).
+  void backward_decoder(StepCache& c, const Tensor& d_prediction) {
+    if (!c.parts.decode)
+      throw std::logic_error("LookAroundModel::backward_decoder: the step did not decode");
+    decoder_gradient(c, d_prediction, c.dh_decoded);
   }
 
   /// The asymmetric critic's panorama of one episode: grids (batch, N*M*C*H*W), the viewgrids in
@@ -256,7 +271,7 @@ class LookAroundModel {
     for (Eigen::Index r = 0; r < views.rows(); r += 256) {
       const Eigen::Index n = std::min<Eigen::Index>(256, views.rows() - r);
       p.chunk = views.middleRows(r, n);
-      sense_.forward(p.chunk, p.chunk_features, p.sense_cache);
+      sense_.forward(p.chunk, p.chunk_features);  // detached: no caches
       p.sense.middleRows(r, n) = p.chunk_features;
     }
     critic_fuse_.forward(p.sense, p.features, p.fuse);
@@ -330,6 +345,21 @@ class LookAroundModel {
   }
 
  private:
+  /// dL/dh through DECODE (and the decoder input's L1 normalisation) into g, accumulating
+  /// DECODE's parameter gradients.
+  void decoder_gradient(const StepCache& c, const Tensor& d_prediction, Tensor& g) {
+    decode_.backward(d_prediction, g_dec_, c.decode);
+    if (options_.normalize_decoder_input) {
+      // y = h / n with n = sum |h|: dh = dy / n - sign(h) (dy . h) / n^2.
+      const Tensor& h = c.state.h;
+      const auto n = c.l1_norm.col(0).array();
+      const auto dot = (g_dec_.array() * h.array()).rowwise().sum();
+      const auto sign = h.array().sign();
+      g = g_dec_.array().colwise() / n - sign.colwise() * (dot / (n * n));
+    } else {
+      g = g_dec_;
+    }
+  }
   // DECODE of h, through the published L1 normalisation (y = h / sum |h|) when it is on; `norm`
   // and `input` keep what backward needs.
   void run_decoder(const Tensor& h, Tensor& norm, Tensor& input, Tensor& prediction,
@@ -379,8 +409,8 @@ class LookAroundModel {
   Tensor decode_in_, decode_norm_;
   typename ViewgridDecoder<G, S>::Cache decode_cache_;
   // Backward's intermediate gradients, reused across calls.
-  Tensor dh_total_, dc_in_, g_dec_, g_logits_, g_act_in_, g_critic_in_, g_fused_, g_a_, g_b_, g_c_,
-      g_pro_;
+  Tensor dh_total_, dc_in_, g_dec_, g_h_, g_logits_, g_act_in_, g_critic_in_, g_fused_, g_a_, g_b_,
+      g_c_, g_pro_;
 };
 
 }  // namespace lookaround::model

@@ -7,6 +7,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lookaround/env/look_around_env.hpp"
@@ -36,6 +37,13 @@ struct RolloutOptions {
   /// still follow the demonstration.
   bool random_motion = false;
   int epoch = 0;  ///< passed to the hooks (sidekick schedules)
+  /// Training: > 0 runs each decoded glimpse's DECODE backward right after its forward, for
+  /// this weight (LossOptions::lambda_rec) times the MSE against the targets, and hands the
+  /// glimpse's DECODE caches and prediction on to the next glimpse: DECODE's caches are most of
+  /// a training step's memory, and one glimpse's set then serves all T. The model's parameter
+  /// gradients must be zeroed before the run (DECODE's accumulate during it); backpropagate then
+  /// uses the gradient each glimpse left for h. Needs `errors`.
+  double eager_reconstruction_weight = 0;
 };
 
 template <ViewgridGeometry G, ActionSpaceType A, class S>
@@ -61,8 +69,11 @@ struct Rollout {
   /// and transfer, which compute no critic, never encode it.
   typename Model::Panorama panorama;
   bool has_panorama = false;
-  Tensor views, proprio;       ///< scratch inputs
-  typename Model::State zero;  ///< the state before the first glimpse
+  /// The run's RolloutOptions::eager_reconstruction_weight (0: not eager). When eager, DECODE's
+  /// backward is done and only the last decoded glimpse still holds its prediction.
+  double eager_weight = 0;
+  Tensor views, proprio, d_prediction;  ///< scratch inputs, the eager decoder's gradient
+  typename Model::State zero;           ///< the state before the first glimpse
 
   /// Runs o.glimpses glimpses from the environment's current (reset) state with no hooks.
   template <class Policy>
@@ -108,6 +119,11 @@ struct Rollout {
     if (has_panorama) model.encode_panorama(targets, panorama);  // the target's frame
     if constexpr (Reward::active) reward.begin_episode(env, items, o.epoch);
     std::vector<S> extra(env.size());
+    eager_weight = o.eager_reconstruction_weight;
+    const bool eager = eager_weight > 0;
+    if (eager && !o.errors)
+      throw std::invalid_argument(
+          "Rollout: eager_reconstruction_weight needs errors (the targets)");
     for (int t = 0; t < T; ++t) {
       const auto k = static_cast<std::size_t>(t);
       auto& c = steps[k];
@@ -118,6 +134,13 @@ struct Rollout {
       const bool heads = !last && (o.learn_policy || Policy::needs_logits);
       const bool decode = o.decode == Decode::every_step || (last && o.decode == Decode::last_step);
       if (t == 0) zero = model.zero_state(B);
+      // Eager: the previous glimpse's DECODE buffers are free again (the last glimpse's, at
+      // t = 0, from the previous run), so this glimpse reuses them instead of its own set.
+      if (eager && decode) {
+        auto& spare = steps[t == 0 ? steps.size() - 1 : k - 1];
+        std::swap(c.decode, spare.decode);
+        std::swap(c.prediction, spare.prediction);
+      }
       model.step(views, proprio, t, t == 0 ? zero : steps[k - 1].state, c,
                  {decode, heads, heads && o.learn_policy}, has_panorama ? &panorama : nullptr);
       if (observer)
@@ -125,6 +148,10 @@ struct Rollout {
                        {false, false, false});
       if (decode && o.memorize) paste_seen_views(env, c.prediction);
       if (decode && o.errors) errors[k] = nn::mse_per_row(c.prediction, targets);
+      if (eager && decode) {
+        nn::mse_loss(c.prediction, targets, d_prediction, o.eager_reconstruction_weight);
+        model.backward_decoder(c, d_prediction);
+      }
       if (last) break;
       auto& act = actions[k];
       if constexpr (Imitate::active) {

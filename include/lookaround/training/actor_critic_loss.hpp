@@ -142,7 +142,9 @@ std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
 
 /// Accumulates into the model's parameter gradients the gradient of the loss of `ep`, and
 /// returns the loss terms. The model must still hold the state `ep` was run with. `baseline`:
-/// b_t per transition under Advantage::average.
+/// b_t per transition under Advantage::average. An eager rollout
+/// (RolloutOptions::eager_reconstruction_weight = lambda_rec) has run DECODE's backward already
+/// and left its part in the gradients, which must not be zeroed between the run and this call.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::Rollout<G, A, S>& ep,
                         const LossOptions& o, std::span<const double> baseline = {}) {
@@ -167,9 +169,15 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
   Tensor d_pred, d_logits, d_ce, d_value, dh, dc, wlogp, went, d_panorama;
   int learned_steps = 0;
   const S inv_b = S(1) / static_cast<S>(B);
+  // An eager rollout ran DECODE's backward already, with its own weight.
+  if (ep.eager_weight > 0 && ep.eager_weight != o.lambda_rec)
+    throw std::invalid_argument("backpropagate: the rollout's eager reconstruction weight " +
+                                std::to_string(ep.eager_weight) + " is not lambda_rec " +
+                                std::to_string(o.lambda_rec));
+  const Tensor* dp = ep.eager_weight > 0 ? nullptr : &d_pred;
   for (int t = T - 1; t >= 0; --t) {
     const auto& c = ep.steps[t];
-    nn::mse_loss(c.prediction, ep.targets, d_pred, o.lambda_rec);
+    if (dp) nn::mse_loss(c.prediction, ep.targets, d_pred, o.lambda_rec);
     const Tensor* dl = nullptr;
     const Tensor* dv = nullptr;
     if (t < n && c.parts.act) {
@@ -205,7 +213,7 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
       stats.critic += o.critic_coeff * static_cast<double>((c.value - ret[t]).squaredNorm()) / B;
       dv = &d_value;
     }
-    model.backward_step(c, &d_pred, dl, dv, dh, dc, ep.has_panorama ? &d_panorama : nullptr);
+    model.backward_step(c, dp, dl, dv, dh, dc, ep.has_panorama ? &d_panorama : nullptr);
   }
   // The asymmetric critic's panorama was encoded once: its gradient, summed over the steps.
   if (ep.has_panorama && d_panorama.size() > 0) model.backward_panorama(ep.panorama, d_panorama);

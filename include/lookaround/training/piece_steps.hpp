@@ -68,6 +68,7 @@ class PieceSteps {
     ro.learn_policy = t.o_.episode_length > 1 && Trainer::exploration_learned;
     ro.random_motion = epoch < t.o_.random_warmup_epochs;
     ro.epoch = epoch;
+    ro.eager_reconstruction_weight = t.o_.loss.lambda_rec;
     for (std::size_t c = lo; c < hi; ++c) {
       restore(buffers, start_.data());
       const std::vector<std::size_t> piece(
@@ -77,8 +78,8 @@ class PieceSteps {
       t.batch_ = preprocess<S>(split.viewgrids.select(piece), t.mean_);
       typename Trainer::Env env(t.batch_);
       t.reset(env, rng);
+      t.adam_->zero_grad();  // before the run: its eager DECODE backward accumulates
       t.episode_.run(model, env, t.explore_, rng, ro, t.reward_, t.imitate_, piece);
-      t.adam_->zero_grad();
       const LossStats s = backpropagate(model, t.episode_, t.o_.loss, baseline);
       S* out = mine_.data() + (c - lo) * width;
       for (auto* p : params) out = std::copy(p->grad.data(), p->grad.data() + p->grad.size(), out);

@@ -201,8 +201,9 @@ class Trainer {
     ro.learn_policy = o_.episode_length > 1 && Explore::learned;
     ro.random_motion = epoch < o_.random_warmup_epochs;
     ro.epoch = epoch;
+    ro.eager_reconstruction_weight = o_.loss.lambda_rec;
+    adam_->zero_grad();  // before the run: its eager DECODE backward accumulates
     episode_.run(model_, env, explore_, rng_, ro, reward_, imitate_, items);
-    adam_->zero_grad();
     const LossStats s = backpropagate(model_, episode_, o_.loss, baseline_values());
     count_rewards(s.reward_sums, items.size());
     if (!std::isfinite(s.total()))
