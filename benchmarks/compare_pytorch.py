@@ -93,9 +93,9 @@ def torch_median_seconds(step, threads, min_run_seconds=0.2, runs=5):
     return statistics.median(samples)
 
 
-def ours_median_seconds(binary, name, repetitions=5, min_time=0.2):
-    """Median real time of one Google Benchmark of `binary`, in seconds."""
-    pattern = "^" + name.replace(".", "\\.") + "/"
+def ours_median(binary, name, repetitions=5, min_time=0.2):
+    """Median real time (seconds) and GFLOP/s counter of one Google Benchmark of `binary`."""
+    pattern = "^" + name.replace(".", "\\.") + "(/|$)"
     out = subprocess.run(
         [str(binary), "--benchmark_filter=" + pattern, "--benchmark_format=json",
          "--benchmark_repetitions=%d" % repetitions, "--benchmark_min_time=%g" % min_time,
@@ -104,19 +104,45 @@ def ours_median_seconds(binary, name, repetitions=5, min_time=0.2):
     for run in json.loads(out)["benchmarks"]:
         if run.get("aggregate_name") == "median":
             scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[run["time_unit"]]
-            return run["real_time"] * scale
+            return run["real_time"] * scale, run.get("GFLOP/s", 0.0)
     raise RuntimeError("benchmark %s not found in %s" % (name, binary))
 
 
-HEADER = "%-22s %12s %12s %12s %12s %9s" % (
-    "layer", "ours ms", "torch1 ms", "torch2 ms", "torch best", "ours/best")
+def ours_fp32_peak(binary):
+    """The FP32 peak (GFLOP/s) bench_layers measures on its own threads (its fp32.peak entry)."""
+    out = subprocess.run([str(binary), "--benchmark_filter=^fp32\\.peak", "--benchmark_format=json"],
+                         check=True, capture_output=True, text=True).stdout
+    runs = json.loads(out)["benchmarks"]
+    return max(r.get("GFLOP/s", 0.0) for r in runs) if runs else 0.0
 
 
-def format_row(name, ours, t1, t2):
-    """One table row from seconds: ours, PyTorch with 1 and with 2 threads."""
+HEADER = "%-22s %9s %9s %9s %9s %9s %8s %8s %8s" % (
+    "layer", "ours ms", "torch1 ms", "torch2 ms", "best ms", "ours/best", "GFLOP/s",
+    "torch", "of peak")
+
+
+def format_row(name, ours, t1, t2, gflops=0.0, peak=0.0):
+    """One table row from seconds: ours, PyTorch with 1 and with 2 threads; our GFLOP/s, the
+    same flops at PyTorch's best time, and our share of the measured peak."""
     best = min(t1, t2)
-    return "%-22s %12.3f %12.3f %12.3f %12.3f %9.2f" % (
-        name, ours * 1e3, t1 * 1e3, t2 * 1e3, best * 1e3, ours / best)
+    torch_gflops = gflops * ours / best if best > 0 else 0.0
+    share = "%7.1f%%" % (100 * gflops / peak) if peak > 0 else "%8s" % "-"
+    return "%-22s %9.3f %9.3f %9.3f %9.3f %9.2f %8.1f %8.1f %s" % (
+        name, ours * 1e3, t1 * 1e3, t2 * 1e3, best * 1e3, ours / best, gflops, torch_gflops,
+        share)
+
+
+def markdown_table(rows, peak):
+    """README's per-layer table from the rows compare_layers measured."""
+    lines = ["| layer | ours ms | PyTorch best ms (threads) | PyTorch / ours | ours GFLOP/s | "
+             "PyTorch GFLOP/s | ours, share of peak |",
+             "|---|---:|---:|---:|---:|---:|---:|"]
+    for name, ours, t1, t2, gflops in rows:
+        best = min(t1, t2)
+        lines.append("| %s | %.3f | %.3f (%d) | %.2f | %.1f | %.1f | %.1f %% |" % (
+            name, ours * 1e3, best * 1e3, 1 if t1 <= t2 else 2, best / ours, gflops,
+            gflops * ours / best, 100 * gflops / peak if peak > 0 else 0.0))
+    return "\n".join(lines)
 
 
 # --- comparison: layers -----------------------------------------------------------------------
@@ -192,17 +218,25 @@ def compare_layers(args):
     unknown = [n for n in names if n not in steps]
     if unknown:
         sys.exit("unknown layers: %s" % ", ".join(unknown))
+    peak = ours_fp32_peak(binary)
     rows = []
-    print("layers: forward + backward at batch 32 (%s; PyTorch %s)" %
-          (binary, torch.__version__))
+    print("layers: forward + backward at batch 32 (%s; PyTorch %s); FP32 peak of our threads "
+          "%.1f GFLOP/s (FMA loop); GFLOP/s counts the multiply-adds of forward, weight and "
+          "input gradient" % (binary, torch.__version__, peak))
     print(HEADER, flush=True)
     for name in names:
-        ours = ours_median_seconds(binary, name, args.repetitions)
+        ours, gflops = ours_median(binary, name, args.repetitions)
         step = steps[name]()
         t1 = torch_median_seconds(step, 1)
         t2 = torch_median_seconds(step, 2)
-        rows.append((name, ours, t1, t2))
-        print(format_row(name, ours, t1, t2), flush=True)
+        rows.append((name, ours, t1, t2, gflops))
+        print(format_row(name, ours, t1, t2, gflops, peak), flush=True)
+    total = [sum(r[k] for r in rows) for k in (1, 2, 3)]
+    print("%-22s %9.3f %9.3f %9.3f %9.3f %9.2f" % (
+        "sum", total[0] * 1e3, total[1] * 1e3, total[2] * 1e3, min(total[1], total[2]) * 1e3,
+        total[0] / min(total[1], total[2])))
+    if args.markdown:
+        print("\n" + markdown_table(rows, peak))
     return rows
 
 
@@ -230,6 +264,8 @@ def main(argv):
                         help="the lookaround_bench_train_step program (default: %(default)s)")
     parser.add_argument("--only", nargs="+", metavar="LAYER",
                         help="layers comparison: just these layers")
+    parser.add_argument("--markdown", action="store_true",
+                        help="layers comparison: also print the table as Markdown (README's)")
     parser.add_argument("--repetitions", type=int, default=5,
                         help="Google Benchmark repetitions per layer (default: %(default)s)")
     args = parser.parse_args(argv[1:])

@@ -66,6 +66,19 @@ def published_iteration():
     return step
 
 
+def peak_memory_mib():
+    """This process's peak resident memory (VmHWM; ru_maxrss where /proc is missing, which
+    Linux keeps across exec and so can carry a parent's size)."""
+    try:
+        with open("/proc/self/status") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def compare_train_step(args, torch_median_seconds):
     binary = pathlib.Path(args.train_step_binary)
     if not binary.exists():
@@ -91,7 +104,7 @@ def compare_train_step(args, torch_median_seconds):
                                         figures["fp32_peak_gflops"]))
     # Peak resident memory of each process; PyTorch's includes ~230 MiB that importing it and
     # running one small matmul already take on this machine.
-    torch_peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    torch_peak_mib = peak_memory_mib()
     print("  peak memory: lookaround %s MiB, this PyTorch process %.0f MiB"
           % (figures.get("peak_memory_mib", "?"), torch_peak_mib), flush=True)
     return ours, t1, t2

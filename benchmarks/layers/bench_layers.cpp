@@ -5,6 +5,8 @@
 // benchmarks/compare_pytorch.py times the same shapes in PyTorch.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+
 #include <lookaround/nn/avg_pool2d.hpp>
 #include <lookaround/nn/batch_norm1d.hpp>
 #include <lookaround/nn/conv2d.hpp>
@@ -15,6 +17,7 @@
 #include <lookaround/nn/max_pool2d.hpp>
 #include <lookaround/nn/relu.hpp>
 #include <string>
+#include <support/fp32_peak.hpp>
 
 namespace {
 
@@ -131,11 +134,22 @@ void lstm_step(benchmark::State& state, int in, int hidden) {
                          benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// name, function; in the order the network runs them.
+// The FP32 peak of the same threads (support/fp32_peak.hpp), the reference of each layer's
+// share of peak; its GFLOP/s counter is the peak, its time is meaningless.
+void fp32_peak(benchmark::State& state) {
+  double peak = 0;
+  for (auto _ : state) peak = std::max(peak, bench::measured_fp32_peak_gflops());
+  state.counters["GFLOP/s"] = peak;
+}
+
+// name, function; in the order the network runs them, after the peak.
 void register_all() {
   const auto add = [](const std::string& name, auto fn) {
     benchmark::RegisterBenchmark(name.c_str(), fn)->UseRealTime()->Unit(benchmark::kMillisecond);
   };
+  benchmark::RegisterBenchmark("fp32.peak", fp32_peak)
+      ->Iterations(1)
+      ->Unit(benchmark::kMillisecond);
   add("sense.conv1", [](benchmark::State& s) { conv(s, 3, 32, 32); });
   add("sense.pool1", [](benchmark::State& s) { max_pool(s, 32, 32); });
   add("sense.relu1", [](benchmark::State& s) { relu(s, 32 * 15 * 15); });

@@ -5,7 +5,6 @@
 // plus the iteration's approximate GFLOP/s, the FP32 peak an FMA loop reaches on the same
 // threads in the same process (measured, not quoted from a data sheet) and the share of it the
 // iteration reaches, and the process's peak memory.
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,9 +13,10 @@
 #include <cstdlib>
 #include <lookaround/agent/agent.hpp>
 #include <lookaround/core/parallel.hpp>
-#include <lookaround/nn/kernels/simd.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <string>
+#include <support/fp32_peak.hpp>
+#include <support/peak_memory.hpp>
 #include <vector>
 
 using namespace lookaround;
@@ -44,47 +44,30 @@ Macs forward_macs() {
   m.rest = lstm + heads + decode;
   return m;
 }
-
-// FP32 multiply-add peak of the worker threads, GFLOP/s: independent FMA chains in registers
-// (enough to cover the FMA latency of two units), on every thread at once. The best of a few
-// runs, since a shared machine only ever slows it down.
-double measured_fp32_peak_gflops() {
-  using V = nn::kernels::Simd<float>;
-  constexpr int chains = 16;
-  constexpr long iterations = 4'000'000;
-  std::vector<float> sink(static_cast<std::size_t>(thread_count()) * V::lanes);
-  double best = 0;
-  for (int run = 0; run < 5; ++run) {
-    const auto t0 = Clock::now();
-    parallel_for(0, thread_count(), [&](std::ptrdiff_t, std::ptrdiff_t, int k) {
-      typename V::Reg acc[chains];
-      for (int c = 0; c < chains; ++c) acc[c] = V::broadcast(1.0f + 1e-3f * static_cast<float>(c));
-      const auto a = V::broadcast(0.9999999f), b = V::broadcast(1e-7f);
-      for (long i = 0; i < iterations; ++i)
-        for (int c = 0; c < chains; ++c) acc[c] = V::fmadd(acc[c], a, b);
-      for (int c = 1; c < chains; ++c) acc[0] = V::add(acc[0], acc[c]);
-      V::store(sink.data() + static_cast<std::size_t>(k) * V::lanes, acc[0]);
-    });
-    const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-    best = std::max(best, 2.0 * chains * V::lanes * iterations * thread_count() / seconds * 1e-9);
-  }
-  volatile float keep = sink[0];
-  (void)keep;
-  return best;
-}
 }  // namespace
 
 int main(int argc, char** argv) {
   int repeats = 7;
+  bool measure_peak = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help") {
       std::puts(
-          "usage: lookaround_bench_train_step [--repeats N]\n"
-          "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.");
+          "usage: lookaround_bench_train_step [--repeats N] [--no-peak]\n"
+          "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.\n"
+          "  --no-peak: skip the FP32 peak's FMA loop (e.g. under valgrind, which runs it for\n"
+          "  many minutes)");
       return 0;
     }
-    if (a == "--repeats" && i + 1 < argc) repeats = std::max(1, std::atoi(argv[++i]));
+    if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--no-peak") {
+      measure_peak = false;
+    } else {
+      std::fprintf(stderr, "lookaround_bench_train_step: unknown argument %s (see --help)\n",
+                   a.c_str());
+      return 2;
+    }
   }
   Rng rng(1);
   Dataset<G> data;
@@ -126,15 +109,15 @@ int main(int argc, char** argv) {
   // Forward of everything for T glimpses; backward (about twice the forward) of all but the
   // frozen SENSE and FUSE.
   const double flops = 2.0 * 32 * 4 * (macs.sense + macs.rest + 2 * macs.rest);
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
   std::printf("train_step_seconds %.4f\n", step);
   std::printf("act_step_ms %.4f\n", median(act_ms));
-  const double peak = measured_fp32_peak_gflops();
+  const double peak = measure_peak ? bench::measured_fp32_peak_gflops() : 0.0;
   std::printf("train_step_gflops %.1f\n", flops / step * 1e-9);
-  std::printf("fp32_peak_gflops %.1f\n", peak);
-  std::printf("share_of_peak %.3f\n", flops / step * 1e-9 / peak);
-  std::printf("peak_memory_mib %.0f\n", static_cast<double>(ru.ru_maxrss) / 1024.0);
+  if (measure_peak) {
+    std::printf("fp32_peak_gflops %.1f\n", peak);
+    std::printf("share_of_peak %.3f\n", flops / step * 1e-9 / peak);
+  }
+  std::printf("peak_memory_mib %.0f\n", bench::peak_memory_mib());
   std::printf("threads %d\n", thread_count());
   return 0;
 }
