@@ -14,6 +14,23 @@
 
 namespace lookaround::nn::kernels {
 
+/// The sum of n values in an order fixed by n alone: 16 running sums (sum k takes every 16th
+/// value from the k-th), then added in turn. A reduction that peels to an aligned address (as
+/// Eigen's do) would round by where the buffer landed, and processes (MPI ranks) that must
+/// agree bit for bit could differ.
+template <class S>
+S ordered_sum(const S* v, Eigen::Index n) {
+  constexpr int lanes = 16;
+  S acc[lanes] = {};
+  Eigen::Index i = 0;
+  for (; i + lanes <= n; i += lanes)
+    for (int k = 0; k < lanes; ++k) acc[k] += v[i + k];
+  for (int k = 0; i < n; ++i, ++k) acc[k] += v[i];
+  S total = 0;
+  for (int k = 0; k < lanes; ++k) total += acc[k];
+  return total;
+}
+
 /// Why phases: output row Y = s * a + py of a stride-s transposed convolution is reached only by
 /// kernel rows ki = (py + p) mod s + s * t, from input rows a + (py + p) / s - t. Each of the s*s
 /// output phases is therefore an ordinary stride-1 convolution of the input with the taps of
@@ -81,49 +98,50 @@ class DirectTransposedConv {
           conv_, [&](int c, int o, int tap) { return w[Eigen::Index{o} * cols + c * kk + tap]; },
           packed);
     }
-    // Every sample's padded gradient (and channels-last input) at once: the weight gradient's
-    // tiles each read all of them.
-    S* dyp = scratch<buffer::PaddedGradient, S>(batch * padded);
-    S* xt = dw ? scratch<buffer::ChannelsLastInput, S>(batch * grad) : nullptr;
+    // Samples go in chunks whose padded gradients and channels-last inputs stay in the core's
+    // cache: a chunk's are made, then every tile of the weight gradient (one register block of
+    // input channels times a group of output channels) adds the chunk. Each tile sums the chunks
+    // in sample order, so the result does not depend on the batch's size in memory either.
+    constexpr int group = 8, chunk = 8;
+    const Eigen::Index per = std::min<Eigen::Index>(batch, chunk);
+    S* dyp = scratch<buffer::PaddedGradient, S>(per * padded);
+    S* xt = dw ? scratch<buffer::ChannelsLastInput, S>(per * grad) : nullptr;
     S* sums = db ? scratch<buffer::BiasGradPartials, S>(batch * g_.channels) : nullptr;
-    for_each_item(static_cast<int>(batch), [&](int b) {
-      S* gp = dyp + b * padded;
-      if (y)
-        down_.pad_masked(dy + b * image_stride(), y + b * image_stride(), slope, g_.height,
-                         g_.width, g_.padding, g_.padding, gp);
-      else
-        down_.pad_image(dy + b * image_stride(), g_.height, g_.width, g_.padding, g_.padding, gp);
-      if (sums)  // the border is zero: a plane's sum is its channel's
-        for (int c = 0; c < g_.channels; ++c)
-          sums[b * g_.channels + c] = Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>(
-                                          gp + c * down_.plane(), down_.plane())
-                                          .sum();
-      if (dx) down_.run(conv_, dyp + b * padded, packed, nullptr, dx + b * grid_stride());
-      if (!xt) return;
-      S* t = xt + b * grad;
-      const S* in = x + b * grid_stride();
-      if (pad_c != grid_c_) std::fill(t, t + grad, S(0));
-      for (int c = 0; c < grid_c_; ++c)
-        for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
-    });
+    S* dwt = dw ? scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c) : nullptr;
+    if (dwt) std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
+    const int blocks = pad_c / TapShape<S>::block, groups = (g_.channels + group - 1) / group;
+    for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
+      const int n = static_cast<int>(std::min<Eigen::Index>(chunk, batch - b0));
+      for_each_item(n, [&](int j) {
+        const Eigen::Index b = b0 + j;
+        S* gp = dyp + j * padded;
+        if (y)
+          down_.pad_masked(dy + b * image_stride(), y + b * image_stride(), slope, g_.height,
+                           g_.width, g_.padding, g_.padding, gp);
+        else
+          down_.pad_image(dy + b * image_stride(), g_.height, g_.width, g_.padding, g_.padding, gp);
+        if (sums)  // the border is zero: a plane's sum is its channel's
+          for (int c = 0; c < g_.channels; ++c)
+            sums[b * g_.channels + c] = ordered_sum(gp + c * down_.plane(), down_.plane());
+        if (dx) down_.run(conv_, gp, packed, nullptr, dx + b * grid_stride());
+        if (!xt) return;
+        S* t = xt + j * grad;
+        const S* in = x + b * grid_stride();
+        if (pad_c != grid_c_) std::fill(t, t + grad, S(0));
+        for (int c = 0; c < grid_c_; ++c)
+          for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
+      });
+      if (!dwt) continue;
+      for_each_item(blocks * groups, [&](int item) {
+        const int cb = item / groups * TapShape<S>::block, c_lo = item % groups * group;
+        down_.accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp, xt, n, cb,
+                                     c_lo, std::min(c_lo + group, g_.channels), dwt);
+      });
+    }
     if (sums)
       for (Eigen::Index b = 0; b < batch; ++b)
         for (int c = 0; c < g_.channels; ++c) db[c] += sums[b * g_.channels + c];
     if (!dw) return;
-    S* dwt = scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c);
-    std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
-    // A tile: one register block of input channels times a group of output channels, summed
-    // over chunks of samples whose inputs and gradients stay in the core's cache.
-    constexpr int group = 8, chunk = 8;
-    const int blocks = pad_c / TapShape<S>::block, groups = (g_.channels + group - 1) / group;
-    for_each_item(blocks * groups, [&](int item) {
-      const int cb = item / groups * TapShape<S>::block, c_lo = item % groups * group;
-      const int c_hi = std::min(c_lo + group, g_.channels);
-      for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk)
-        down_.accumulate_weight_grad(
-            g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp + b0 * padded, xt + b0 * grad,
-            static_cast<int>(std::min<Eigen::Index>(chunk, batch - b0)), cb, c_lo, c_hi, dwt);
-    });
     for (int o = 0; o < grid_c_; ++o)
       for (Eigen::Index t = 0; t < cols; ++t) dw[o * cols + t] += dwt[t * pad_c + o];
   }
