@@ -118,3 +118,19 @@ TEST_CASE("Pose from a reconstruction shifted by one azimuth is off by one step 
   CHECK(f.elevation_deg == Approx(G::elevation_deg(1) - G::elevation_deg(0)));
   CHECK(f.azimuth_deg == 0.0);
 }
+
+TEST_CASE("Pose floor: zero on distinct views, chance on a row of identical ones") {
+  ViewgridBatch<G, std::uint8_t> grids(2);
+  Rng rng(9);
+  for (std::size_t k = 0; k < grids.size() * G::grid_size; ++k)
+    grids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
+  CHECK(pose_floor(grids).azimuth_deg == 0.0);
+  // Viewgrid 1's first elevation row: four identical views, each matched to azimuth 0, off by
+  // 0, 90, 180 and 90 degrees: 90 on that row, 45 over the viewgrid's two rows.
+  auto g = grids.grid(1);
+  for (int a = 1; a < 4; ++a) std::copy_n(g.data(), G::view_size, g.data() + a * G::view_size);
+  CHECK(pose_floor(grids, 1).azimuth_deg == 0.0);
+  CHECK(pose_floor(grids).azimuth_deg == Approx(22.5));  // (0 + 45) / 2 viewgrids
+  CHECK(pose_floor(grids).elevation_deg == 0.0);
+  CHECK_THROWS_WITH(pose_floor(ViewgridBatch<G, std::uint8_t>(0)), Catch::Contains("no viewgrids"));
+}

@@ -187,6 +187,13 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   row("lookaround", [&] { return scores(ex.lookaround(), greedy, T, true, true); });
   for (auto& [name, model] : extra)
     if (model) row(name, [&, m = model] { return scores(*m, greedy, T, true, true); });
+  // What the viewgrids alone cost pose estimation: the true viewgrid as the reconstruction.
+  if (pose) {
+    const auto floor = transfer::pose_floor(task_data.test.viewgrids, ts.max_pose_items);
+    rows.emplace_back("true viewgrid (pose floor)",
+                      std::map<std::string, double>{{"pose_azimuth", floor.azimuth_deg},
+                                                    {"pose_elevation", floor.elevation_deg}});
+  }
 
   // Table 1's columns, in its order, for the scores present.
   std::vector<std::pair<std::string, std::string>> columns;

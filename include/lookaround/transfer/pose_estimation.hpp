@@ -4,11 +4,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <stdexcept>
+#include <vector>
 
 #include "lookaround/geometry/action_space.hpp"
 #include "lookaround/geometry/geometry.hpp"
+#include "lookaround/viewgrid/viewgrid_batch.hpp"
 
 namespace lookaround::transfer {
 
@@ -73,6 +78,27 @@ PoseError mean_pose_error(const S* reconstruction, const S* truth) {
   }
   sum.elevation_deg /= G::views;
   sum.azimuth_deg /= G::views;
+  return sum;
+}
+
+/// The floor of this estimate on the first `max` of `grids` (0: all): the mean error with each
+/// true viewgrid as its own reconstruction. Only views that look exactly alike (a uniform sky
+/// row, say) still err, so it is what the viewgrids alone cost, whatever the agent.
+template <ViewgridGeometry G>
+PoseError pose_floor(const ViewgridBatch<G, std::uint8_t>& grids, std::size_t max = 0) {
+  const std::size_t n = max == 0 ? grids.size() : std::min(max, grids.size());
+  if (n == 0) throw std::invalid_argument("pose_floor: no viewgrids");
+  std::vector<float> v(G::grid_size);
+  PoseError sum;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto g = grids.grid(i);
+    std::copy(g.data(), g.data() + G::grid_size, v.begin());
+    const PoseError e = mean_pose_error<G>(v.data(), v.data());
+    sum.elevation_deg += e.elevation_deg;
+    sum.azimuth_deg += e.azimuth_deg;
+  }
+  sum.elevation_deg /= static_cast<double>(n);
+  sum.azimuth_deg /= static_cast<double>(n);
   return sum;
 }
 
