@@ -12,6 +12,7 @@
 #include <lookaround/evaluation/evaluator.hpp>
 #include <lookaround/policies/learned_policy.hpp>
 #include <string>
+#include <support/timing.hpp>
 #include <vector>
 
 using namespace lookaround;
@@ -19,10 +20,6 @@ using G = sun360;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 template <class Policy>
 double episodes_per_second(model::LookAroundModel<G, paper_actions, float>& m,
@@ -37,9 +34,9 @@ double episodes_per_second(model::LookAroundModel<G, paper_actions, float>& m,
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
     evaluation::evaluate_errors(m, grids, mean, policy, o);
-    rates.push_back(episodes / std::chrono::duration<double>(Clock::now() - t0).count());
+    rates.push_back(episodes / bench::seconds_since(t0));
   }
-  return median(rates);
+  return bench::median(rates);
 }
 }  // namespace
 

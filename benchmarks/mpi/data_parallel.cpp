@@ -14,21 +14,12 @@
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <string>
+#include <support/timing.hpp>
 #include <vector>
 
 using namespace lookaround;
 using G = sun360;
 using Clock = std::chrono::steady_clock;
-
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-double since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   mpi::MpiSession session(argc, argv);
@@ -76,7 +67,7 @@ int main(int argc, char** argv) {
       world.barrier();
       const auto t0 = Clock::now();
       trainer.iteration(data.train, items, 0);
-      step.push_back(since(t0));
+      step.push_back(bench::seconds_since(t0));
     }
     // The step's gather alone: every piece's non-frozen gradients and buffers.
     std::size_t width = 0;
@@ -92,20 +83,20 @@ int main(int argc, char** argv) {
       auto t0 = Clock::now();
       world.all_gather(std::span<const float>(mine), std::span<float>(all),
                        static_cast<std::size_t>(pieces));
-      gather.push_back(since(t0));
+      gather.push_back(bench::seconds_since(t0));
       world.barrier();
       t0 = Clock::now();
       MPI_Allreduce(big.data(), sum.data(), static_cast<int>(big.size()), MPI_FLOAT, MPI_SUM,
                     world.comm());
-      reduce.push_back(since(t0));
+      reduce.push_back(bench::seconds_since(t0));
     }
     if (world.root()) {
       std::printf("ranks %d threads %d iterations_per_second %.3f\n", world.size(), threads,
-                  1.0 / median(step));
+                  1.0 / bench::median(step));
       std::printf("gathered_floats_per_iteration %zu (%zu pieces of %zu)\n", all.size(),
                   static_cast<std::size_t>(pieces), width);
-      std::printf("gather_ms_per_iteration %.2f\n", 1e3 * median(gather));
-      std::printf("allreduce_ms_10mb %.2f\n", 1e3 * median(reduce));
+      std::printf("gather_ms_per_iteration %.2f\n", 1e3 * bench::median(gather));
+      std::printf("allreduce_ms_10mb %.2f\n", 1e3 * bench::median(reduce));
     }
     return 0;
   });

@@ -1,4 +1,3 @@
 add_executable(lookaround_bench_train_step train_step.cpp)
 target_link_libraries(lookaround_bench_train_step PRIVATE lookaround::lookaround)
-target_include_directories(lookaround_bench_train_step PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks)
 lookaround_warnings(lookaround_bench_train_step)

@@ -17,6 +17,7 @@
 #include <string>
 #include <support/fp32_peak.hpp>
 #include <support/peak_memory.hpp>
+#include <support/timing.hpp>
 #include <vector>
 
 using namespace lookaround;
@@ -24,10 +25,6 @@ using G = sun360;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // Multiply-adds of one sample's forward pass through each part (published sun360 shapes).
 struct Macs {
@@ -87,9 +84,9 @@ int main(int argc, char** argv) {
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
     trainer.iteration(data.train, items, 0);
-    seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    seconds.push_back(bench::seconds_since(t0));
   }
-  const double step = median(seconds);
+  const double step = bench::median(seconds);
 
   // Act-only glimpse, batch 1, evaluation mode.
   m.set_training(false);
@@ -102,7 +99,7 @@ int main(int argc, char** argv) {
   for (int r = 0; r < 50 + 10 * repeats; ++r) {
     const auto t0 = Clock::now();
     m.step(view, pro, 1, state, c, {false, true, false});
-    act_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    act_ms.push_back(1e3 * bench::seconds_since(t0));
   }
 
   const Macs macs = forward_macs();
@@ -110,7 +107,7 @@ int main(int argc, char** argv) {
   // frozen SENSE and FUSE.
   const double flops = 2.0 * 32 * 4 * (macs.sense + macs.rest + 2 * macs.rest);
   std::printf("train_step_seconds %.4f\n", step);
-  std::printf("act_step_ms %.4f\n", median(act_ms));
+  std::printf("act_step_ms %.4f\n", bench::median(act_ms));
   const double peak = measure_peak ? bench::measured_fp32_peak_gflops() : 0.0;
   std::printf("train_step_gflops %.1f\n", flops / step * 1e-9);
   if (measure_peak) {

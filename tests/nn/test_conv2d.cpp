@@ -7,6 +7,7 @@
 #include <lookaround/nn/conv2d.hpp>
 #include <support/fixture.hpp>
 #include <support/gradcheck.hpp>
+#include <support/thread_pass.hpp>
 
 using namespace lookaround;
 using namespace lookaround::testing;
@@ -194,27 +195,17 @@ TEST_CASE("Conv2d direct kernels: bit-identical for any thread count, frozen wei
   nn::Tensor<float> x(11, layer.in_features()), r(11, layer.out_features());
   for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = static_cast<float>(normal01(rng));
   for (Eigen::Index k = 0; k < r.size(); ++k) r.data()[k] = static_cast<float>(normal01(rng));
-  nn::Tensor<float> y1, y2, dx1, dx2;
   nn::Conv2d<float>::Cache cache;
-  const int saved = thread_count();
-  set_thread_count(1);
-  layer.forward(x, y1, cache);
-  layer.backward(r, &dx1, cache);
-  const nn::Tensor<float> g1 = layer.weight().grad, b1 = layer.bias().grad;
-  set_thread_count(2);
-  layer.weight().zero_grad();
-  layer.bias().zero_grad();
-  layer.forward(x, y2, cache);
-  layer.backward(r, &dx2, cache);
-  set_thread_count(saved);
-  CHECK(y1 == y2);
-  CHECK(dx1 == dx2);
-  CHECK(g1 == layer.weight().grad);
-  CHECK(b1 == layer.bias().grad);
+  const auto one = testing::pass_on_threads(layer, x, r, 1, cache);
+  const auto two = testing::pass_on_threads(layer, x, r, 2, cache);
+  CHECK(one.y == two.y);
+  CHECK(one.dx == two.dx);
+  CHECK(one.dw == two.dw);
+  CHECK(one.db == two.db);
   layer.weight().frozen = true;
   layer.backward(r, nullptr, cache);
-  CHECK(g1 == layer.weight().grad);
-  CHECK((layer.bias().grad - 2 * b1).cwiseAbs().maxCoeff() < 1e-4);
+  CHECK(one.dw == layer.weight().grad);
+  CHECK((layer.bias().grad - 2 * one.db).cwiseAbs().maxCoeff() < 1e-4);
 }
 
 TEST_CASE("Conv2d rejects bad shapes with clear errors", "[nn][conv2d]") {

@@ -12,6 +12,7 @@
 #include <lookaround/nn/layer.hpp>
 #include <lookaround/nn/leaky_relu.hpp>
 #include <support/gradcheck.hpp>
+#include <support/thread_pass.hpp>
 
 using namespace lookaround;
 using namespace lookaround::testing;
@@ -143,26 +144,17 @@ TEST_CASE("ConvTranspose2d direct kernels: bit-identical for any thread count",
   layer.reset_parameters(nn::Init::pytorch, rng);
   const auto x = random_of<float>(11, layer.in_features(), rng);
   const auto r = random_of<float>(11, layer.out_features(), rng);
-  nn::Tensor<float> y1, y2, dx1, dx2;
   nn::ConvTranspose2d<float>::Cache cache;
-  const int saved = thread_count();
-  set_thread_count(1);
-  layer.forward(x, y1, cache);
-  layer.backward(r, &dx1, cache);
-  const nn::Tensor<float> g1 = layer.weight().grad;
-  set_thread_count(2);
-  layer.weight().zero_grad();
-  layer.forward(x, y2, cache);
-  layer.backward(r, &dx2, cache);
-  set_thread_count(saved);
-  CHECK(y1 == y2);
-  CHECK(dx1 == dx2);
-  CHECK(g1 == layer.weight().grad);
+  const auto one = testing::pass_on_threads(layer, x, r, 1, cache);
+  const auto two = testing::pass_on_threads(layer, x, r, 2, cache);
+  CHECK(one.y == two.y);
+  CHECK(one.dx == two.dx);
+  CHECK(one.dw == two.dw);
   layer.weight().frozen = true;
   nn::Tensor<float> dx3;
   layer.backward(r, &dx3, cache);  // input gradient only
-  CHECK(dx3 == dx1);
-  CHECK(g1 == layer.weight().grad);
+  CHECK(dx3 == one.dx);
+  CHECK(one.dw == layer.weight().grad);
 }
 
 TEST_CASE("ConvTranspose2dLeakyReLU equals ConvTranspose2d then LeakyReLU",

@@ -192,12 +192,8 @@ class Experiment {
       Rng rng(s_.train.seed + 1);
       m.reset_parameters(rng);
       model::copy_weights(one_view_, m, {model::Part::critic});
-      auto o = fixed_options(label);
-      o.epochs = learned_epochs();
+      auto o = learned_options(label);
       o.random_warmup_epochs = branch_epochs_;
-      o.policy_lr = s_.train.policy_lr;
-      o.start_elevations = s_.train.start_elevations;
-      o.greedy_validation = s_.greedy;
       training::Trainer<G, A, float, policies::LearnedPolicy> t(m, o);
       t.set_communicator(*comm_);
       t.fit(data);
@@ -358,6 +354,16 @@ class Experiment {
     o.label = label;
     return o;
   }
+  /// A learned-policy stage's options: phase 2's, for learned_epochs() (one past the branch at
+  /// least), its best epoch chosen the way the test acts.
+  training::TrainOptions learned_options(const std::string& label) const {
+    training::TrainOptions o = fixed_options(label);
+    o.epochs = learned_epochs();
+    o.policy_lr = s_.train.policy_lr;
+    o.start_elevations = s_.train.start_elevations;
+    o.greedy_validation = s_.greedy;
+    return o;
+  }
   fs::path branch() const { return branch_epochs_ > 0 ? s_.out / "branch.ckpt" : fs::path(); }
 
   /// Trains `model` with a fixed exploration policy from the branch point (from the one-view model
@@ -394,11 +400,7 @@ class Experiment {
     const std::string label = stage_label(name);
     stage(name, label, model, [&](StageRecord& rec) {
       model = one_view_;
-      auto o = fixed_options(label);
-      o.epochs = learned_epochs();  // one past the branch at least
-      o.policy_lr = s_.train.policy_lr;
-      o.start_elevations = s_.train.start_elevations;
-      o.greedy_validation = s_.greedy;  // choose the best epoch the way the test acts
+      const auto o = learned_options(label);
       training::Trainer<G, A, float, policies::LearnedPolicy, Reward, Imitate> t(
           model, o, {}, std::move(reward), std::move(imitate));
       t.set_communicator(*comm_);

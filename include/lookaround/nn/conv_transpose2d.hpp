@@ -56,14 +56,7 @@ class ConvTranspose2d {
   }
 
   /// Inference.
-  void forward(const Tensor<S>& x, Tensor<S>& y) const {
-    check(x);
-    y.resize(x.rows(), out_features());
-    if (direct_)
-      return direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(),
-                                  y.data());
-    lowered_.grid_side(x.data(), x.rows(), weight_.value.data(), bias_.value.data(), y.data());
-  }
+  void forward(const Tensor<S>& x, Tensor<S>& y) const { forward_leaky_relu(x, y, S(1)); }
   /// Training: as above, keeping what backward needs.
   void forward(const Tensor<S>& x, Tensor<S>& y, Cache& cache) const {
     forward(x, y);
@@ -78,7 +71,7 @@ class ConvTranspose2d {
   }
 
   /// For ConvTranspose2dLeakyReLU (conv_transpose2d_leaky_relu.hpp): forward followed by
-  /// LeakyReLU(slope), in the direct kernels' epilogue when they run.
+  /// LeakyReLU(slope), in the direct kernels' epilogue when they run (slope 1: none).
   void forward_leaky_relu(const Tensor<S>& x, Tensor<S>& y, S slope) const {
     check(x);
     y.resize(x.rows(), out_features());
@@ -86,8 +79,9 @@ class ConvTranspose2d {
       return direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(),
                                   y.data(), slope);
     lowered_.grid_side(x.data(), x.rows(), weight_.value.data(), bias_.value.data(), y.data());
-    for (Eigen::Index k = 0; k < y.size(); ++k)
-      y.data()[k] = leaky(y.data()[k], y.data()[k], slope);
+    if (slope != S(1))
+      for (Eigen::Index k = 0; k < y.size(); ++k)
+        y.data()[k] = leaky(y.data()[k], y.data()[k], slope);
   }
   /// The backward of forward_leaky_relu from its input x and output y (slope > 0, so y's sign
   /// is the convolution's): the LeakyReLU's derivative is applied as dy is read.

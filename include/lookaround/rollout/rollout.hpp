@@ -136,7 +136,7 @@ struct Rollout {
       if (t == 0) zero = model.zero_state(B);
       // Eager: the previous glimpse's DECODE buffers are free again (the last glimpse's, at
       // t = 0, from the previous run), so this glimpse reuses them instead of its own set.
-      if (eager && decode) {
+      if (eager && decode && T > 1) {
         auto& spare = steps[t == 0 ? steps.size() - 1 : k - 1];
         std::swap(c.decode, spare.decode);
         std::swap(c.prediction, spare.prediction);
