@@ -90,6 +90,44 @@ TEST_CASE("whole-model gradients through 3 glimpses match finite differences",
   }
 }
 
+TEST_CASE("DECODE's gradient holds when memorised views are pasted over the prediction",
+          "[model][gradcheck]") {
+  // DECODE's backward reads its last LeakyReLU's sign back from the prediction, which
+  // memorisation overwrites with the seen views; their loss gradient is zero, so the gradient
+  // is still that of the pasted prediction's loss. The pasted targets have the opposite sign.
+  Rng rng(9);
+  model::ModelOptions options;
+  options.init = nn::Init::pytorch;
+  TinyModel m(options);
+  m.reset_parameters(rng);
+  m.set_training(true);
+  const Inputs in = make_inputs(1, 4, rng);
+  const nn::Tensor<double> target = random_tensor(4, Tiny::grid_size, rng);
+  TinyModel::StepCache c;
+  nn::Tensor<double> pasted_target = target;
+  const auto pasted_loss = [&](TinyModel::StepCache& k) {
+    m.step(in.views[0], in.proprio[0], 0, m.zero_state(4), k, {true, false, false});
+    for (Eigen::Index b = 0; b < 4; ++b)
+      for (int i = 0; i < Tiny::view_size; ++i) {  // view 0 is seen
+        pasted_target(b, i) = k.prediction(b, i) > 0 ? -0.5 : 0.5;
+        k.prediction(b, i) = pasted_target(b, i);
+      }
+    return (k.prediction - pasted_target).squaredNorm();
+  };
+  pasted_loss(c);
+  const nn::Tensor<double> d_prediction = 2.0 * (c.prediction - pasted_target);
+  CHECK(d_prediction.leftCols(Tiny::view_size).isZero(0));
+  for (auto* p : m.parameters()) p->zero_grad();
+  nn::Tensor<double> dh, dc;
+  m.backward_step(c, &d_prediction, nullptr, nullptr, dh, dc);
+  TinyModel::StepCache scratch;
+  const auto loss = [&] { return pasted_loss(scratch); };
+  for (auto* p : m.parameters(model::Part::decode)) {
+    CAPTURE(p->name);
+    CHECK(gradient_error(p->value, p->grad, loss, 1e-6, 24) < 1e-5);
+  }
+}
+
 TEST_CASE("frozen SENSE and FUSE get no gradient while the rest still learns", "[model]") {
   Rng rng(4);
   TinyModel m;

@@ -66,10 +66,12 @@ class LookAroundModel {
     Tensor pro_in;  ///< SENSE's (batch, 3) of a (batch, 4) proprioception
     Tensor image_features, pro_pre, pro_features, fused_in, f0, f1, f2, fused;
     Tensor act_input, critic_input, decode_input, l1_norm;
-    State state;        ///< (h_t, c_t) after this glimpse
-    Tensor prediction;  ///< (batch, N*M*C*H*W), the viewgrid in the agent's frame
-    Tensor logits;      ///< (batch, A), already divided by the temperature
-    Tensor value;       ///< (batch, 1)
+    State state;  ///< (h_t, c_t) after this glimpse
+    /// (batch, N*M*C*H*W), the viewgrid in the agent's frame. DECODE's backward reads it back
+    /// (its last LeakyReLU's sign), so only entries whose loss gradient is 0 may change.
+    Tensor prediction;
+    Tensor logits;  ///< (batch, A), already divided by the temperature
+    Tensor value;   ///< (batch, 1)
     /// DECODE's gradient for h when backward_decoder ran (training's eager decoder), else empty.
     Tensor dh_decoded;
     bool sense_cached = false;  ///< SENSE kept its caches (it was not frozen)
@@ -348,7 +350,7 @@ class LookAroundModel {
   /// dL/dh through DECODE (and the decoder input's L1 normalisation) into g, accumulating
   /// DECODE's parameter gradients.
   void decoder_gradient(const StepCache& c, const Tensor& d_prediction, Tensor& g) {
-    decode_.backward(d_prediction, g_dec_, c.decode);
+    decode_.backward(d_prediction, c.prediction, g_dec_, c.decode);
     if (options_.normalize_decoder_input) {
       // y = h / n with n = sum |h|: dh = dy / n - sign(h) (dy . h) / n^2.
       const Tensor& h = c.state.h;

@@ -29,12 +29,13 @@ class ViewgridDecoder {
   /// One scale step: a stride-2 ConvTranspose(5), then LeakyReLU, fused in one pass.
   using Up = nn::ConvTranspose2dLeakyReLU<S>;
 
+  /// Every map is kept once: an up-step's input is the previous step's output (the first's is
+  /// fc_act_out) and the last step's output is the caller's y, which backward reads back.
   struct Cache {
     typename nn::BatchNorm1d<S>::Cache bn;
     typename nn::Linear<S>::Cache fc;
     typename nn::LeakyReLU<S>::Cache fc_act;
     nn::Tensor<S> bn_out, fc_out, fc_act_out;
-    std::array<typename Up::Cache, ups> up;
     std::array<nn::Tensor<S>, ups - 1> up_out;  ///< every up-step's output but the last (y)
   };
 
@@ -56,19 +57,17 @@ class ViewgridDecoder {
     bn_.forward(h, c.bn_out, c.bn);
     fc_.forward(c.bn_out, c.fc_out, c.fc);
     fc_act_.forward(c.fc_out, c.fc_act_out, c.fc_act);
-    const nn::Tensor<S>* in = &c.fc_act_out;
-    for (std::size_t k = 0; k < up_.size(); ++k) {
-      nn::Tensor<S>& out = k + 1 == up_.size() ? y : c.up_out[k];
-      up_[k].forward(*in, out, c.up[k]);
-      in = &out;
-    }
+    for (std::size_t k = 0; k < up_.size(); ++k) up_[k].forward(up_input(c, k), up_output(c, y, k));
   }
 
-  /// Accumulates parameter gradients and writes dL/dh.
-  void backward(const nn::Tensor<S>& dy, nn::Tensor<S>& dh, const Cache& c) {
+  /// Accumulates parameter gradients and writes dL/dh. y is forward's output: the last
+  /// LeakyReLU's derivative reads its sign. An entry of y changed since forward must have a zero
+  /// gradient in dy (memorisation pastes the seen views over y; their loss gradient is 0).
+  void backward(const nn::Tensor<S>& dy, const nn::Tensor<S>& y, nn::Tensor<S>& dh,
+                const Cache& c) {
     const nn::Tensor<S>* g = &dy;
     for (std::size_t k = up_.size(); k-- > 0; g = &scratch_b_) {
-      up_[k].backward(*g, &scratch_a_, c.up[k]);
+      up_[k].backward(*g, &scratch_a_, up_input(c, k), up_output(c, y, k));
       std::swap(scratch_a_, scratch_b_);
     }
     fc_act_.backward(scratch_b_, &scratch_a_, c.fc_act);
@@ -85,6 +84,14 @@ class ViewgridDecoder {
   nn::ParameterList<S> buffers() { return bn_.buffers(); }
 
  private:
+  static const nn::Tensor<S>& up_input(const Cache& c, std::size_t k) {
+    return k == 0 ? c.fc_act_out : c.up_out[k - 1];
+  }
+  template <class Y, class C>
+  static Y& up_output(C& c, Y& y, std::size_t k) {
+    return k + 1 == ups ? y : c.up_out[k];
+  }
+
   template <int... k>
   static std::array<Up, ups> make_ups(const std::string& prefix, std::integer_sequence<int, k...>) {
     return {Up(nn::ConvTranspose2d<S>(up_in(k), up_out(k), 5, 2, 2, 1, 4 << k, 4 << k,

@@ -48,7 +48,12 @@ class ConvTranspose2dLeakyReLU {
   /// Accumulates the convolution's parameter gradients (unless frozen) and writes dL/dx when dx
   /// is not null.
   void backward(const Tensor<S>& dy, Tensor<S>* dx, const Cache& cache) {
-    conv_.backward_leaky_relu(dy, dx, cache.conv.x, cache.y, slope_);
+    backward(dy, dx, cache.conv.x, cache.y);
+  }
+  /// The same for a caller that keeps forward's input x and output y itself: in a stack of
+  /// these (DECODE) each output is the next input, and Caches would hold every map twice more.
+  void backward(const Tensor<S>& dy, Tensor<S>* dx, const Tensor<S>& x, const Tensor<S>& y) {
+    conv_.backward_leaky_relu(dy, dx, x, y, slope_);
   }
 
   ParameterList<S> parameters() { return conv_.parameters(); }
