@@ -156,6 +156,10 @@ class ExperimentFlags {
     s.model.act_on_time = !on("no-act-time") && s.model.act_on_time;
     s.model.act_on_azimuth = on("act-azimuth") || s.model.act_on_azimuth;
     s.model.known_elevation = !on("unknown-elevation") && s.model.known_elevation;
+    s.model.pole_prior = real("pole-prior", v("pole-prior"), true);
+    if (s.model.pole_prior > 0 && !s.model.known_elevation)
+      throw std::invalid_argument(
+          "--pole-prior needs the absolute elevation: drop --unknown-elevation");
     t.progress = !on("quiet");
     s.sidekicks = !on("no-sidekicks");
     s.rnd_rewards = on("rnd-rewards") || s.rnd_rewards;
@@ -272,6 +276,10 @@ class ExperimentFlags {
          "the agent does not know its absolute elevation: the target is rolled in elevation to "
          "the start view too, and the elevation it sees is relative (published --knownElev "
          "False)");
+    option("pole-prior", num(f.model.pole_prior),
+           "subtracted from ACT's logit of every motion that ends on the top or bottom "
+           "elevation, moving the policy away from the poles (the paper's Discussion; 0 = off, "
+           "as published)");
     flag("normalize-advantage", "divide advantages by their batch standard deviation");
     flag("sampled",
          "lookaround samples its motions at test time (default: greedy; published --greedy)");

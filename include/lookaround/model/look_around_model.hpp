@@ -11,6 +11,7 @@
 #include "lookaround/model/critic_fuse.hpp"
 #include "lookaround/model/image_encoder.hpp"
 #include "lookaround/model/model_options.hpp"
+#include "lookaround/model/pole_prior.hpp"
 #include "lookaround/model/policy_head.hpp"
 #include "lookaround/model/viewgrid_decoder.hpp"
 #include "lookaround/nn/batch_norm1d.hpp"
@@ -70,7 +71,7 @@ class LookAroundModel {
     /// (batch, N*M*C*H*W), the viewgrid in the agent's frame. DECODE's backward reads it back
     /// (its last LeakyReLU's sign), so only entries whose loss gradient is 0 may change.
     Tensor prediction;
-    Tensor logits;  ///< (batch, A), already divided by the temperature
+    Tensor logits;  ///< (batch, A), divided by the temperature, shifted by the pole prior
     Tensor value;   ///< (batch, 1)
     /// DECODE's gradient for h when backward_decoder ran (training's eager decoder), else empty.
     Tensor dh_decoded;
@@ -88,7 +89,9 @@ class LookAroundModel {
         act_(act_width(options), Actions::size, "act"),
         critic_(critic_width(options), 1, "critic"),
         critic_fuse_(options.critic_full_observation ? CriticFuse<G, S>("critic_fuse")
-                                                     : CriticFuse<G, S>()) {}
+                                                     : CriticFuse<G, S>()) {
+    check_pole_prior<G>(options_);
+  }
 
   const ModelOptions& options() const { return options_; }
 
@@ -162,6 +165,8 @@ class LookAroundModel {
     if (parts.act) {
       act_.forward(c.act_input, c.logits, c.act);
       if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
+      if (options_.pole_prior != 0)
+        shift_pole_logits<G, Actions>(options_.pole_prior, proprio, c.logits);
     }
     if (parts.critic && options_.critic_full_observation) {
       c.critic_input.resize(h.rows(), critic_width(options_));

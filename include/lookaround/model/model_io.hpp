@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <initializer_list>
 #include <sstream>
@@ -47,12 +50,21 @@ void restore_tensors(const nn::ParameterList<S>& list, const Checkpoint<S>& ck) 
 inline constexpr const char* known_elevation_key = "known_elevation";
 inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
 inline constexpr const char* critic_full_observation_key = "critic_full_observation";
+inline constexpr const char* pole_prior_key = "pole_prior";
+
+/// A real option as metadata: shortest exact decimal, so that it reads back to the same double.
+inline std::string exact_decimal(double v) {
+  char text[32];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  return std::string(text, end);
+}
 
 template <class S>
 void store_variant(const ModelOptions& o, Checkpoint<S>& ck) {
   if (!o.known_elevation) ck.meta[known_elevation_key] = "false";
   if (o.act_on_azimuth) ck.meta[act_on_azimuth_key] = "true";
   if (o.critic_full_observation) ck.meta[critic_full_observation_key] = "true";
+  if (o.pole_prior != 0) ck.meta[pole_prior_key] = exact_decimal(o.pole_prior);
 }
 /// Throws unless the checkpoint was made with the model's setting of every option
 /// store_variant records (a missing entry is the default).
@@ -72,6 +84,17 @@ void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::st
   check(critic_full_observation_key, false, o.critic_full_observation,
         "the critic seeing the viewgrid has the critic_fuse branch and a 517-wide input; "
         "model::copy_weights moves the rest");
+  // The policy learned with the prior it acts with; another one would change what it does.
+  const auto it = ck.meta.find(pole_prior_key);
+  const std::string made = it == ck.meta.end() ? "0" : it->second;
+  char* end = nullptr;
+  const double value = std::strtod(made.c_str(), &end);
+  if (end == made.c_str() || *end != '\0' || !std::isfinite(value))
+    throw std::runtime_error(where + ": ModelOptions::pole_prior '" + made + "' is not a number");
+  if (value != o.pole_prior)
+    throw std::runtime_error(where + ": made with ModelOptions::pole_prior = " + made +
+                             ", the model has " + exact_decimal(o.pole_prior) +
+                             " (its policy learned with the prior it acts with)");
 }
 
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.

@@ -40,6 +40,12 @@ struct ModelOptions {
   /// a model (rollout::Rollout::run hands it to the env; the one-view tables read it), and the
   /// frame is the model's: its weights predict in it.
   bool known_elevation = true;
+  /// A prior that moves the agent away from the poles (the paper's Discussion: such priors gave
+  /// its method consistent gains; not in the published code). This is subtracted from the
+  /// logit of every motion that ends on the top or bottom elevation, before the softmax, so
+  /// the policy, its log-probabilities and its entropy are all of the shifted logits. 0 is
+  /// off; it needs the absolute elevation (known_elevation) and at least 3 elevations.
+  double pole_prior = 0.0;
 };
 
 /// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.
