@@ -86,6 +86,27 @@ TEST_CASE("cli11: what the agent knows and ACT sees (published knownElev, actOn*
   CHECK(s.model.act_on_elevation);
 }
 
+TEST_CASE("cli11: the pole prior, a default of which gives way to an unknown elevation",
+          "[cli11]") {
+  CHECK(parse("").model.pole_prior == 0);
+  CHECK(parse("--pole-prior 1.5").model.pole_prior == 1.5);
+  CHECK(error_of("--pole-prior -1").find("--pole-prior must be a finite number >= 0") == 0);
+  CHECK(error_of("--pole-prior 1 --unknown-elevation").find("needs the absolute elevation") !=
+        std::string::npos);
+  ExperimentSettings with_prior;  // as lookaround_sun360's defaults
+  with_prior.model.pole_prior = 2;
+  const auto settings_of = [&](const std::string& line) {
+    CLI::App app("test", "test");
+    adapters::ExperimentFlags flags(app, with_prior, quick_settings());
+    app.parse(line);
+    return flags.settings();
+  };
+  CHECK(settings_of("").model.pole_prior == 2);
+  const auto unknown = settings_of("--unknown-elevation");
+  CHECK_FALSE(unknown.model.known_elevation);
+  CHECK(unknown.model.pole_prior == 0);
+}
+
 TEST_CASE("cli11: method rows and seeds", "[cli11]") {
   CHECK(parse("--rnd-rewards").rnd_rewards);
   CHECK(parse("--asymmetric-critic").asymmetric_critic);

@@ -157,6 +157,8 @@ class ExperimentFlags {
     s.model.act_on_azimuth = on("act-azimuth") || s.model.act_on_azimuth;
     s.model.known_elevation = !on("unknown-elevation") && s.model.known_elevation;
     s.model.pole_prior = real("pole-prior", v("pole-prior"), true);
+    // A default prior gives way to an unknown elevation, which it cannot be applied without.
+    if (!s.model.known_elevation && !given("pole-prior")) s.model.pole_prior = 0;
     if (s.model.pole_prior > 0 && !s.model.known_elevation)
       throw std::invalid_argument(
           "--pole-prior needs the absolute elevation: drop --unknown-elevation");
