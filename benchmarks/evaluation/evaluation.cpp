@@ -3,6 +3,7 @@
 // an untrained model (speed does not depend on the weights). Prints
 //   eval_learned_episodes_per_second <median>
 //   eval_random_episodes_per_second <median>
+//   eval_learned_bf16_episodes_per_second <median>   (with --bf16, DECODE in bf16, same run)
 // The default runs evaluate 7 multi-glimpse methods x 4,096 episodes; this is their unit.
 #include <algorithm>
 #include <chrono>
@@ -42,17 +43,21 @@ double episodes_per_second(model::LookAroundModel<G, paper_actions, float>& m,
 
 int main(int argc, char** argv) {
   int repeats = 5, viewgrids = 16;
+  bool bf16 = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
       std::puts(
-          "Usage: lookaround_bench_evaluation [--repeats N] [--viewgrids V]\n"
+          "Usage: lookaround_bench_evaluation [--repeats N] [--viewgrids V] [--bf16]\n"
           "  Episodes per second of the evaluation protocol (sun360, T = 4, every start view of\n"
-          "  V viewgrids, default 16 = 512 episodes), median of N timed passes (default 5).");
+          "  V viewgrids, default 16 = 512 episodes), median of N timed passes (default 5).\n"
+          "  --bf16: also the learned policy with DECODE's up-convolutions in bf16.");
       return 0;
     }
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--bf16") {
+      bf16 = true;
     } else if (a == "--viewgrids" && i + 1 < argc) {
       viewgrids = std::max(1, std::atoi(argv[++i]));
     } else {
@@ -73,6 +78,15 @@ int main(int argc, char** argv) {
               episodes_per_second(m, grids, mean, policies::LearnedPolicy{}, repeats));
   std::printf("eval_random_episodes_per_second %.1f\n",
               episodes_per_second(m, grids, mean, policies::RandomPolicy{}, repeats));
+  if (bf16) {
+    model::ModelOptions o;
+    o.precision = nn::Precision::bf16;
+    model::LookAroundModel<G, paper_actions, float> b(o);
+    Rng same(1);
+    b.reset_parameters(same);
+    std::printf("eval_learned_bf16_episodes_per_second %.1f\n",
+                episodes_per_second(b, grids, mean, policies::LearnedPolicy{}, repeats));
+  }
   std::printf("threads %d\n", thread_count());
   return 0;
 }

@@ -67,11 +67,32 @@ void conv(benchmark::State& state, int cin, int cout, int size) {
   run_layer(state, layer, layer.in_features(), layer.out_features(), 3 * 2 * macs);
 }
 
-void deconv(benchmark::State& state, int cin, int cout, int size) {
+void deconv(benchmark::State& state, int cin, int cout, int size,
+            nn::Precision precision = nn::Precision::fp32) {
   nn::ConvTranspose2d<float> layer(cin, cout, 5, 2, 2, 1, size, size);
   reset(layer);
+  layer.set_precision(precision);
   const double macs = double(batch) * cin * size * size * cout * 25;
   run_layer(state, layer, layer.in_features(), layer.out_features(), 3 * 2 * macs);
+}
+
+// Forward only (inference: the evaluator's and the deployed agent's DECODE).
+void deconv_forward(benchmark::State& state, int cin, int cout, int size, nn::Precision precision) {
+  nn::ConvTranspose2d<float> layer(cin, cout, 5, 2, 2, 1, size, size);
+  reset(layer);
+  layer.set_precision(precision);
+  Rng rng(1);
+  const auto x = filled(batch, layer.in_features(), rng);
+  nn::Tensor<float> y;
+  layer.forward(x, y);
+  for (auto _ : state) {
+    layer.forward(x, y);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+  const double macs = double(batch) * cin * size * size * cout * 25;
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2 * macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void max_pool(benchmark::State& state, int channels, int size) {
@@ -173,6 +194,16 @@ void register_all() {
   add("decode.deconv1", [](benchmark::State& s) { deconv(s, 64, 256, 4); });
   add("decode.deconv2", [](benchmark::State& s) { deconv(s, 256, 128, 8); });
   add("decode.deconv3", [](benchmark::State& s) { deconv(s, 128, 96, 16); });
+  // bf16 operands in the forward and input gradient (the weight gradient stays fp32).
+  constexpr auto bf16 = nn::Precision::bf16;
+  add("decode.deconv1.bf16", [=](benchmark::State& s) { deconv(s, 64, 256, 4, bf16); });
+  add("decode.deconv2.bf16", [=](benchmark::State& s) { deconv(s, 256, 128, 8, bf16); });
+  add("decode.deconv3.bf16", [=](benchmark::State& s) { deconv(s, 128, 96, 16, bf16); });
+  for (const auto p : {nn::Precision::fp32, bf16}) {
+    const std::string tag = std::string(".forward.") + nn::to_string(p);
+    add("decode.deconv2" + tag, [=](benchmark::State& s) { deconv_forward(s, 256, 128, 8, p); });
+    add("decode.deconv3" + tag, [=](benchmark::State& s) { deconv_forward(s, 128, 96, 16, p); });
+  }
   add("decode.lrelu3", [](benchmark::State& s) { leaky_relu(s, 0.8, 96 * 32 * 32); });
 }
 

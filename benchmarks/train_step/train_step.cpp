@@ -2,6 +2,7 @@
 // FUSE frozen) and one act-only glimpse (batch 1, no DECODE). Prints
 //   train_step_seconds <median>
 //   act_step_ms <median>
+//   train_step_bf16_seconds <median>   (with --bf16: DECODE's up-convolutions in bf16, same run)
 // plus the iteration's approximate GFLOP/s, the FP32 peak an FMA loop reaches on the same
 // threads in the same process (measured, not quoted from a data sheet) and the share of it the
 // iteration reaches, and the process's peak memory.
@@ -41,37 +42,13 @@ Macs forward_macs() {
   m.rest = lstm + heads + decode;
   return m;
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  int repeats = 7;
-  bool measure_peak = true;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
-      std::puts(
-          "usage: lookaround_bench_train_step [--repeats N] [--no-peak]\n"
-          "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.\n"
-          "  --no-peak: skip the FP32 peak's FMA loop (e.g. under valgrind, which runs it for\n"
-          "  many minutes)");
-      return 0;
-    }
-    if (a == "--repeats" && i + 1 < argc) {
-      repeats = std::max(1, std::atoi(argv[++i]));
-    } else if (a == "--no-peak") {
-      measure_peak = false;
-    } else {
-      std::fprintf(stderr, "lookaround_bench_train_step: unknown argument %s (see --help)\n",
-                   a.c_str());
-      return 2;
-    }
-  }
+// The median time of `repeats` training iterations on data, after one that sizes the buffers.
+double time_iterations(const Dataset<G>& data, nn::Precision precision, int repeats) {
   Rng rng(1);
-  Dataset<G> data;
-  data.train.viewgrids = ViewgridBatch<G, std::uint8_t>(32);
-  for (std::size_t k = 0; k < 32u * G::grid_size; ++k)
-    data.train.viewgrids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
-  model::LookAroundModel<G, paper_actions, float> m;
+  model::ModelOptions mo;
+  mo.precision = precision;
+  model::LookAroundModel<G, paper_actions, float> m(mo);
   m.reset_parameters(rng);
   training::TrainOptions o;
   o.progress = false;
@@ -86,7 +63,53 @@ int main(int argc, char** argv) {
     trainer.iteration(data.train, items, 0);
     seconds.push_back(bench::seconds_since(t0));
   }
-  const double step = bench::median(seconds);
+  return bench::median(seconds);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 7;
+  bool measure_peak = true, bf16 = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help") {
+      std::puts(
+          "usage: lookaround_bench_train_step [--repeats N] [--no-peak] [--bf16]\n"
+          "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.\n"
+          "  --bf16: also times the iteration with DECODE's up-convolutions in bf16, in the\n"
+          "  same process, alternating with fp32 so both see the same machine load\n"
+          "  --no-peak: skip the FP32 peak's FMA loop (e.g. under valgrind, which runs it for\n"
+          "  many minutes)");
+      return 0;
+    }
+    if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--no-peak") {
+      measure_peak = false;
+    } else if (a == "--bf16") {
+      bf16 = true;
+    } else {
+      std::fprintf(stderr, "lookaround_bench_train_step: unknown argument %s (see --help)\n",
+                   a.c_str());
+      return 2;
+    }
+  }
+  Rng rng(1);
+  Dataset<G> data;
+  data.train.viewgrids = ViewgridBatch<G, std::uint8_t>(32);
+  for (std::size_t k = 0; k < 32u * G::grid_size; ++k)
+    data.train.viewgrids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
+  // With --bf16, rounds of fp32 and bf16 alternate and each keeps its best round's median, so
+  // a burst of load on the shared machine falls on both alike.
+  const int rounds = bf16 ? 3 : 1, per_round = bf16 ? std::max(1, repeats / 2) : repeats;
+  double step = 1e30, step_bf16 = 1e30;
+  for (int r = 0; r < rounds; ++r) {
+    step = std::min(step, time_iterations(data, nn::Precision::fp32, per_round));
+    if (bf16)
+      step_bf16 = std::min(step_bf16, time_iterations(data, nn::Precision::bf16, per_round));
+  }
+  model::LookAroundModel<G, paper_actions, float> m;
+  m.reset_parameters(rng);
 
   // Act-only glimpse, batch 1, evaluation mode.
   m.set_training(false);
@@ -108,6 +131,12 @@ int main(int argc, char** argv) {
   const double flops = 2.0 * 32 * 4 * (macs.sense + macs.rest + 2 * macs.rest);
   std::printf("train_step_seconds %.4f\n", step);
   std::printf("act_step_ms %.4f\n", bench::median(act_ms));
+  if (bf16) {
+    std::printf("train_step_bf16_seconds %.4f\n", step_bf16);
+    std::printf("bf16_speedup %.3f\n", step / step_bf16);
+    if (!nn::bf16_hardware())
+      std::printf("bf16_note this build has no AVX512_BF16: bf16 is emulated in fp32\n");
+  }
   const double peak = measure_peak ? bench::measured_fp32_peak_gflops() : 0.0;
   std::printf("train_step_gflops %.1f\n", flops / step * 1e-9);
   if (measure_peak) {

@@ -86,6 +86,11 @@ TEST_CASE("cli11: what the agent knows and ACT sees (published knownElev, actOn*
   CHECK(s.model.act_on_elevation);
 }
 
+TEST_CASE("cli11: --bf16 sets DECODE's precision, fp32 otherwise", "[cli11]") {
+  CHECK(parse("").model.precision == nn::Precision::fp32);
+  CHECK(parse("--bf16").model.precision == nn::Precision::bf16);
+}
+
 TEST_CASE("cli11: the pole prior, a default of which gives way to an unknown elevation",
           "[cli11]") {
   CHECK(parse("").model.pole_prior == 0);

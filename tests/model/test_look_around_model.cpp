@@ -258,3 +258,30 @@ TEST_CASE("actOnElev / actOnTime off: ACT and the critic see a zero in that colu
   // The motion still reaches ACT.
   CHECK(off3.act_input.middleCols(TinyModel::hidden, 2) == in.proprio[0].leftCols(2));
 }
+
+TEST_CASE("bf16 DECODE: the same policy, a prediction within bf16's rounding of fp32's",
+          "[model][bf16]") {
+  // 16 maps of 16x16: both up-convolutions take the direct kernels, which offer bf16.
+  using Wide = Geometry<2, 8, 16, 16, 1>;
+  using Model = model::LookAroundModel<Wide, TinyActions, float>;
+  model::ModelOptions bf16;
+  bf16.precision = nn::Precision::bf16;
+  Model full, half(bf16);
+  Rng r1(5), r2(5);
+  full.reset_parameters(r1);
+  half.reset_parameters(r2);
+  Rng rng(6);
+  const nn::Tensor<float> view = random_tensor(3, Wide::view_size, rng).cast<float>();
+  nn::Tensor<float> pro(3, 3);
+  pro << 0, 0, 0, 1, -1, 1, -1, 1, 0;
+  Model::StepCache a, b;
+  full.step(view, pro, 0, full.zero_state(3), a);
+  half.step(view, pro, 0, half.zero_state(3), b);
+  CHECK(a.logits == b.logits);  // ACT is fp32 in both
+  CHECK(a.value == b.value);
+  const double scale = a.prediction.cwiseAbs().maxCoeff();
+  const double err = (a.prediction - b.prediction).cwiseAbs().maxCoeff() / scale;
+  INFO("relative error of the bf16 prediction " << err);
+  CHECK(err > 0);
+  CHECK(err < 2e-2);
+}

@@ -162,6 +162,7 @@ class ExperimentFlags {
     if (s.model.pole_prior > 0 && !s.model.known_elevation)
       throw std::invalid_argument(
           "--pole-prior needs the absolute elevation: drop --unknown-elevation");
+    if (on("bf16")) s.model.precision = nn::Precision::bf16;
     t.progress = !on("quiet");
     s.sidekicks = !on("no-sidekicks");
     s.rnd_rewards = on("rnd-rewards") || s.rnd_rewards;
@@ -282,6 +283,10 @@ class ExperimentFlags {
            "subtracted from ACT's logit of every motion that ends on the top or bottom "
            "elevation, moving the policy away from the poles (the paper's Discussion; 0 = off, "
            "as published)");
+    flag("bf16",
+         "DECODE's up-convolutions multiply bf16-rounded operands with fp32 sums: about twice "
+         "as fast where the CPU has AVX512_BF16 (emulated, not faster, elsewhere); weights, "
+         "their gradients and checkpoints stay fp32");
     flag("normalize-advantage", "divide advantages by their batch standard deviation");
     flag("sampled",
          "lookaround samples its motions at test time (default: greedy; published --greedy)");

@@ -91,6 +91,7 @@ class LookAroundModel {
         critic_fuse_(options.critic_full_observation ? CriticFuse<G, S>("critic_fuse")
                                                      : CriticFuse<G, S>()) {
     check_pole_prior<G>(options_);
+    decode_.set_precision(options_.precision);
   }
 
   const ModelOptions& options() const { return options_; }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/precision.hpp"
 
 namespace lookaround::model {
 
@@ -46,6 +47,10 @@ struct ModelOptions {
   /// the policy, its log-probabilities and its entropy are all of the shifted logits. 0 is
   /// off; it needs the absolute elevation (known_elevation) and at least 3 elevations.
   double pole_prior = 0.0;
+  /// What DECODE's up-convolutions multiply in: fp32, or bf16 operands with fp32 sums
+  /// (nn/precision.hpp), twice the multiply-adds per instruction on AVX512_BF16 CPUs. The
+  /// weights stay fp32, so checkpoints do not depend on it. Not in the published code.
+  nn::Precision precision = nn::Precision::fp32;
 };
 
 /// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.

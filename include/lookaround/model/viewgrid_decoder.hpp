@@ -51,6 +51,10 @@ class ViewgridDecoder {
     for (auto& u : up_) u.conv().reset_parameters(init, rng);
   }
   void set_training(bool on) { bn_.set_training(on); }
+  /// The up-convolutions' precision (nn/precision.hpp): ~95 % of DECODE's multiply-adds.
+  void set_precision(nn::Precision p) {
+    for (auto& u : up_) u.conv().set_precision(p);
+  }
 
   /// h: (batch, 256); y: (batch, N*M*C*H*W), the viewgrid in (N, M, C, H, W) order.
   void forward(const nn::Tensor<S>& h, nn::Tensor<S>& y, Cache& c) {

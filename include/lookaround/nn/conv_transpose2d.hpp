@@ -6,10 +6,12 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
 #include "lookaround/nn/kernels/transposed_conv.hpp"
+#include "lookaround/nn/precision.hpp"
 #include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
@@ -48,6 +50,17 @@ class ConvTranspose2d {
   const ConvGeometry& geometry() const { return geom_; }
   Parameter<S>& weight() { return weight_; }
   Parameter<S>& bias() { return bias_; }
+
+  /// What forward and the input gradient multiply in (precision.hpp; float layers only). Only
+  /// the direct kernels take bf16: shapes they do not run (few channels, strides over 2) stay
+  /// fp32, as does the weight gradient.
+  void set_precision(Precision p) {
+    if (p == Precision::bf16 && !std::is_same_v<S, float>)
+      throw std::invalid_argument(weight_.name + ": bf16 precision needs float layers");
+    precision_ = p;
+    if (direct_) direct_->set_precision(p);
+  }
+  Precision precision() const { return precision_; }
 
   /// PyTorch's fans for a transposed-conv weight (in, out, k, k): out * k^2 and in * k^2.
   void reset_parameters(Init init, Rng& rng) {
@@ -149,6 +162,7 @@ class ConvTranspose2d {
   }
   ConvGeometry geom_;
   int in_channels_ = 0;
+  Precision precision_ = Precision::fp32;
   Parameter<S> weight_, bias_;
   kernels::LoweredConv<S> lowered_;  // the convolution this layer is the adjoint of, or
   std::optional<kernels::DirectTransposedConv<S>> direct_;  // the direct kernels, when suitable

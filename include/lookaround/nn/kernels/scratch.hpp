@@ -40,6 +40,10 @@ struct BiasGradPartials {};        ///< per-item partial bias gradients of the d
 struct TapPartialSums {};          ///< a tap pass's sums over earlier chunks of input channels
 struct MaskedGradient {};          ///< an output gradient times an activation's derivative
 struct PoolPhases {};              ///< a plane's columns split by phase (column mod stride)
+struct PackedWeightsBf16 {};       ///< weights packed in channel pairs of bf16
+struct PaddedImageBf16 {};         ///< a zero-bordered image in channel pairs of bf16
+struct PaddedGradientBf16 {};      ///< a zero-bordered output gradient in channel pairs of bf16
+struct RoundedGradient {};         ///< a padded output gradient rounded to bf16 values
 struct PoolRow {};                 ///< one row of window sums or spread gradients
 }  // namespace buffer
 

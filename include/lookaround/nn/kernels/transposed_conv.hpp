@@ -5,12 +5,17 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <stdexcept>
+#include <type_traits>
 #include <vector>
 
+#include "lookaround/nn/kernels/bf16.hpp"
 #include "lookaround/nn/kernels/conv_geometry.hpp"
 #include "lookaround/nn/kernels/direct_conv.hpp"
 #include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/tap_conv.hpp"
+#include "lookaround/nn/kernels/tap_conv_bf16.hpp"
+#include "lookaround/nn/precision.hpp"
 
 namespace lookaround::nn::kernels {
 
@@ -57,23 +62,39 @@ class DirectTransposedConv {
     plan_backward();
   }
 
+  /// bf16: the forward and the input gradient multiply bf16-rounded weights and inputs with
+  /// fp32 sums (the weight gradient stays fp32: it sums products over the whole batch). With
+  /// AVX512_BF16 in vdpbf16ps; `emulate` (the default elsewhere) rounds the operands and runs the
+  /// fp32 kernels, the same numerics up to the order of additions. float only.
+  void set_precision(Precision p, bool emulate = !bf16_hardware()) {
+    if (p == Precision::bf16 && !std::is_same_v<S, float>)
+      throw std::invalid_argument("bf16 precision needs float layers");
+    precision_ = p;
+    emulate_ = emulate || !bf16_hardware();
+  }
+  Precision precision() const { return precision_; }
+
   /// WRITES image_b = the transposed convolution of grid_b plus bias, for `batch` samples, each
   /// value v stored as v > 0 ? v : slope * v (a fused LeakyReLU; slope 1: none).
   void run_forward(const S* w, const S* bias, const S* grid, Eigen::Index batch, S* image,
                    S slope = S(1)) const {
     const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk;
-    S* packed = scratch<buffer::PackedWeights, S>(packed_total_);
-    for (std::size_t p = 0; p < phases_.size(); ++p)
-      up_.pack(
-          phases_[p],
-          [&](int c, int o, int tap) { return w[Eigen::Index{c} * cols + o * kk + tap]; },
-          packed + packed_at_[p]);
+    const auto weight = [&](int c, int o, int tap) {
+      return w[Eigen::Index{c} * cols + o * kk + tap];
+    };
     S* padded_bias = scratch<buffer::PaddedBias, S>(up_.out_c_pad);
     std::fill(padded_bias, padded_bias + up_.out_c_pad, S(0));
     std::copy(bias, bias + g_.channels, padded_bias);
+    if constexpr (std::is_same_v<S, float> && bf16_hardware())
+      if (bf16_kernels()) return forward_bf16(weight, padded_bias, grid, batch, image, slope);
+    S* packed = scratch<buffer::PackedWeights, S>(packed_total_);
+    for (std::size_t p = 0; p < phases_.size(); ++p)
+      up_.pack(phases_[p], weight, packed + packed_at_[p]);
+    if (rounds()) round_operands(packed, packed_total_);
     for_each_item(static_cast<int>(batch), [&](int b) {
       S* xp = scratch<buffer::PaddedImage, S>(up_.padded_size());
       up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
+      if (rounds()) round_operands(xp, up_.padded_size());
       for (std::size_t p = 0; p < phases_.size(); ++p)
         up_.run(phases_[p], xp, packed + packed_at_[p], padded_bias, image + b * image_stride(),
                 slope);
@@ -91,13 +112,17 @@ class DirectTransposedConv {
     const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk, pad_c = down_.out_c_pad;
     const Eigen::Index n_pix = Eigen::Index{g_.grid_h} * g_.grid_w;
     const Eigen::Index padded = down_.padded_size(), grad = n_pix * pad_c;
+    const auto weight = [&](int c, int o, int tap) {
+      return w[Eigen::Index{o} * cols + c * kk + tap];
+    };
     S* packed = nullptr;
-    if (dx) {
-      packed = scratch<buffer::PackedWeights, S>(Eigen::Index{down_.in_c} * kk * pad_c);
-      down_.pack(
-          conv_, [&](int c, int o, int tap) { return w[Eigen::Index{o} * cols + c * kk + tap]; },
-          packed);
+    const Eigen::Index packed_size = Eigen::Index{down_.in_c} * kk * pad_c;
+    if (dx && !bf16_kernels()) {
+      packed = scratch<buffer::PackedWeights, S>(packed_size);
+      down_.pack(conv_, weight, packed);
+      if (rounds()) round_operands(packed, packed_size);
     }
+    const bf16* packed_bf16 = dx && bf16_kernels() ? pack_bf16(down_, conv_, weight) : nullptr;
     // Samples go in chunks whose padded gradients and channels-last inputs stay in the core's
     // cache: a chunk's are made, then every tile of the weight gradient (one register block of
     // input channels times a group of output channels) adds the chunk. Each tile sums the chunks
@@ -123,7 +148,7 @@ class DirectTransposedConv {
         if (sums)  // the border is zero: a plane's sum is its channel's
           for (int c = 0; c < g_.channels; ++c)
             sums[b * g_.channels + c] = ordered_sum(gp + c * down_.plane(), down_.plane());
-        if (dx) down_.run(conv_, gp, packed, nullptr, dx + b * grid_stride());
+        if (dx) input_gradient(gp, packed, packed_bf16, dx + b * grid_stride());
         if (!xt) return;
         S* t = xt + j * grad;
         const S* in = x + b * grid_stride();
@@ -147,8 +172,80 @@ class DirectTransposedConv {
   }
 
  private:
-  Eigen::Index image_stride() const { return g_.image_size(); }
-  Eigen::Index grid_stride() const { return Eigen::Index{grid_c_} * g_.cols(); }
+  bool rounds() const { return precision_ == Precision::bf16 && emulate_; }
+  bool bf16_kernels() const { return precision_ == Precision::bf16 && !emulate_; }
+  static void round_operands(S* v, Eigen::Index n) {
+    if constexpr (std::is_same_v<S, float>) round_to_bf16(v, n);
+  }
+
+  /// The weights of pass p in channel pairs (tap_conv_bf16.hpp), in the calling thread's buffer.
+  template <class Weight>
+  const bf16* pack_bf16(const TapShape<S>& shape, const TapPass& p, Weight&& weight) const {
+#if LOOKAROUND_BF16_KERNELS
+    if constexpr (std::is_same_v<S, float>) {
+      const TapShapeBf16 bf(shape);
+      bf16* packed = scratch<buffer::PackedWeightsBf16, bf16>(bf.packed_size(p));
+      bf.pack(p, weight, packed);
+      return packed;
+    }
+#endif
+    (void)shape, (void)p, (void)weight;
+    return nullptr;
+  }
+
+  /// dx of one sample from its padded output gradient gp, by the kernels precision_ picks.
+  void input_gradient(const S* gp, const S* packed, const bf16* packed_bf16, S* dx) const {
+#if LOOKAROUND_BF16_KERNELS
+    if constexpr (std::is_same_v<S, float>)
+      if (packed_bf16) {
+        const TapShapeBf16 bf(down_);
+        bf16* pairs = scratch<buffer::PaddedGradientBf16, bf16>(bf.padded_size());
+        interleave_pairs(gp, down_.in_c, down_.plane(), pairs);
+        return bf.run(conv_, pairs, packed_bf16, nullptr, dx);
+      }
+#else
+    (void)packed_bf16;
+#endif
+    if (!rounds()) return down_.run(conv_, gp, packed, nullptr, dx);
+    S* rounded = scratch<buffer::RoundedGradient, S>(down_.padded_size());  // gp feeds dw too
+    std::copy(gp, gp + down_.padded_size(), rounded);
+    round_operands(rounded, down_.padded_size());
+    down_.run(conv_, rounded, packed, nullptr, dx);
+  }
+
+#if LOOKAROUND_BF16_KERNELS
+  template <class Weight>
+  void forward_bf16(Weight&& weight, const S* padded_bias, const S* grid, Eigen::Index batch,
+                    S* image, S slope) const {
+    if constexpr (std::is_same_v<S, float>) {
+      const TapShapeBf16 bf(up_);
+      Eigen::Index total = 0;
+      for (const TapPass& p : phases_) total += bf.packed_size(p);
+      bf16* packed = scratch<buffer::PackedWeightsBf16, bf16>(total);
+      std::vector<const bf16*> at;
+      for (const TapPass& p : phases_) {
+        at.push_back(packed);
+        bf.pack(p, weight, packed);
+        packed += bf.packed_size(p);
+      }
+      for_each_item(static_cast<int>(batch), [&](int b) {
+        S* xp = scratch<buffer::PaddedImage, S>(up_.padded_size());
+        up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
+        bf16* pairs = scratch<buffer::PaddedImageBf16, bf16>(bf.padded_size());
+        interleave_pairs(xp, up_.in_c, up_.plane(), pairs);
+        for (std::size_t p = 0; p < phases_.size(); ++p)
+          bf.run(phases_[p], pairs, at[p], padded_bias, image + b * image_stride(), slope);
+      });
+    }
+  }
+#endif
+
+  Eigen::Index image_stride() const {
+    return g_.image_size();
+  }
+  Eigen::Index grid_stride() const {
+    return Eigen::Index{grid_c_} * g_.cols();
+  }
 
   /// One output phase along an axis: its outputs, the first kernel tap reaching it, the input
   /// offset of that tap and the number of taps.
@@ -224,6 +321,8 @@ class DirectTransposedConv {
   std::vector<Eigen::Index> packed_at_;  // where each phase's packed weights start
   Eigen::Index packed_total_ = 0;
   TapPass conv_;  // input gradient: the strided convolution over all k*k taps
+  Precision precision_ = Precision::fp32;
+  bool emulate_ = true;
 };
 
 }  // namespace lookaround::nn::kernels

@@ -1,0 +1,144 @@
+// TapShapeBf16: the tap passes of tap_conv.hpp with bf16 operands and fp32 sums (vdpbf16ps),
+// on inputs and weights in channel pairs (bf16.hpp): twice the multiply-adds per instruction.
+#pragma once
+
+#include "lookaround/nn/kernels/bf16.hpp"
+#include "lookaround/nn/kernels/tap_conv.hpp"
+
+#if LOOKAROUND_BF16_KERNELS
+
+namespace lookaround::nn::kernels {
+
+/// The same passes as TapShape<float>::run, over the same shape, with xp in channel pairs
+/// (interleave_pairs of the padded fp32 input) and weights packed by pack() below.
+class TapShapeBf16 {
+ public:
+  static constexpr int lanes = 16, vectors = TapShape<float>::vectors;
+  static constexpr int block = lanes * vectors;
+  static_assert(block == TapShape<float>::block);
+
+  explicit TapShapeBf16(const TapShape<float>& shape) : s_(shape) {}
+
+  Eigen::Index pairs() const { return pair_planes(s_.in_c); }
+  Eigen::Index packed_size(const TapPass& p) const { return pairs() * p.taps() * s_.out_c_pad * 2; }
+  Eigen::Index padded_size() const { return pairs() * s_.plane() * 2; }
+
+  /// packed[((q * taps + t) * out_c_pad + o) * 2 + k] = weight(2q + k, o, tap t), rounded.
+  template <class Weight>
+  void pack(const TapPass& p, Weight&& weight, bf16* packed) const {
+    const int taps = p.taps();
+    std::fill(packed, packed + packed_size(p), bf16(0));
+    for (int c = 0; c < s_.in_c; ++c)
+      for (int t = 0; t < taps; ++t)
+        for (int o = 0; o < s_.out_c; ++o)
+          packed[((Eigen::Index{c / 2} * taps + t) * s_.out_c_pad + o) * 2 + c % 2] =
+              to_bf16(weight(c, o, p.weight_tap[t]));
+  }
+
+  /// As TapShape<float>::run.
+  void run(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
+           float slope = 1.0f) const {
+    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope);
+    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope);
+    run_segments<1, 0>(p, xp, packed, bias, out, slope);
+  }
+
+ private:
+  template <int Step>
+  void run_step(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
+                float slope) const {
+    switch (p.seg) {
+      case 1:
+        return run_segments<1, Step>(p, xp, packed, bias, out, slope);
+      case 2:
+        return run_segments<2, Step>(p, xp, packed, bias, out, slope);
+      case 3:
+        return run_segments<3, Step>(p, xp, packed, bias, out, slope);
+      case 4:
+        return run_segments<4, Step>(p, xp, packed, bias, out, slope);
+      case 5:
+        return run_segments<5, Step>(p, xp, packed, bias, out, slope);
+      case 6:
+        return run_segments<6, Step>(p, xp, packed, bias, out, slope);
+      case 7:
+        return run_segments<7, Step>(p, xp, packed, bias, out, slope);
+      default:
+        return run_segments<8, Step>(p, xp, packed, bias, out, slope);
+    }
+  }
+
+  static __m512i load_pair(const bf16* p) {  // one channel pair, to every 32-bit lane
+    std::int32_t v;
+    std::memcpy(&v, p, sizeof v);
+    return _mm512_set1_epi32(v);
+  }
+
+  /// The loop of TapShape<float>::run_segments, over channel pairs: chunks of pairs keep their
+  /// packed weights in L1, earlier chunks' sums wait in fp32.
+  template <int R, int Step>
+  void run_segments(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias,
+                    float* out, float slope) const {
+    const int step = Step > 0 ? Step : p.step, taps = p.taps();
+    const int* offsets = p.offsets.data();
+    const Eigen::Index plane = s_.plane(), out_plane = Eigen::Index{s_.out_h} * s_.out_w;
+    const int n_pairs = static_cast<int>(pairs()), pad_c = s_.out_c_pad;
+    const int seg = Step > 0 ? R : 1, wide = Step > 0 ? p.wide : p.cols;
+    const int chunk = std::max(1, chunk_bytes / std::max(1, taps * block * 4));
+    float* partial =
+        chunk < n_pairs
+            ? scratch<buffer::TapPartialSums, float>(Eigen::Index{p.rows} * wide * block)
+            : nullptr;
+    alignas(64) float tile[R * block];
+    for (int cb = 0; cb < pad_c; cb += block)
+      for (int q0 = 0; q0 < n_pairs; q0 += chunk) {
+        const int q1 = std::min(n_pairs, q0 + chunk);
+        for (int a = 0; a < p.rows; ++a)
+          for (int x0 = 0; x0 < wide; x0 += seg) {
+            float* sums = partial ? partial + (Eigen::Index{a} * wide + x0) * block : nullptr;
+            __m512 acc[R][vectors];
+            for (int v = 0; v < vectors; ++v) {
+              const __m512 b = bias ? _mm512_loadu_ps(bias + cb + v * lanes) : _mm512_setzero_ps();
+              for (int r = 0; r < R; ++r)
+                acc[r][v] = q0 > 0 ? _mm512_loadu_ps(sums + r * block + v * lanes) : b;
+            }
+            const bf16* wr = packed + (Eigen::Index{q0} * taps * pad_c + cb) * 2;
+            const bf16* base = xp + (q0 * plane + Eigen::Index{a} * step * s_.wp + x0 * step) * 2;
+            for (int q = q0; q < q1; ++q, base += plane * 2)
+              for (int t = 0; t < taps; ++t, wr += pad_c * 2) {
+                const bf16* xr = base + Eigen::Index{offsets[t]} * 2;
+                __m512bh wv[vectors];
+                for (int v = 0; v < vectors; ++v)
+                  wv[v] = reinterpret_cast<__m512bh>(_mm512_loadu_si512(wr + v * lanes * 2));
+                for (int r = 0; r < R; ++r) {
+                  const __m512bh xb = reinterpret_cast<__m512bh>(load_pair(xr + r * step * 2));
+                  for (int v = 0; v < vectors; ++v)
+                    acc[r][v] = _mm512_dpbf16_ps(acc[r][v], wv[v], xb);
+                }
+              }
+            float* dst = q1 < n_pairs ? sums : tile;
+            for (int r = 0; r < R; ++r)
+              for (int v = 0; v < vectors; ++v)
+                _mm512_storeu_ps(dst + r * block + v * lanes, acc[r][v]);
+            if (q1 < n_pairs) continue;
+            const int valid = std::min(seg, p.cols - x0);
+            const int channels = std::min(block, s_.out_c - cb);
+            const Eigen::Index first =
+                Eigen::Index{p.row0 + a * p.out_step} * s_.out_w + p.col0 + x0 * p.out_step;
+            for (int o = 0; o < channels; ++o) {
+              float* row = out + (cb + o) * out_plane + first;
+              for (int r = 0; r < valid; ++r) {
+                const float v = tile[r * block + o];
+                row[r * p.out_step] = v > 0.0f ? v : v * slope;
+              }
+            }
+          }
+      }
+  }
+  static constexpr int chunk_bytes = 32 * 1024;
+
+  const TapShape<float>& s_;
+};
+
+}  // namespace lookaround::nn::kernels
+
+#endif
