@@ -88,6 +88,11 @@ def compare_train_step(args, torch_median_seconds):
                          text=True).stdout
     ours = float(re.search(r"train_step_seconds ([0-9.]+)", out).group(1))
     act_ms = float(re.search(r"act_step_ms ([0-9.]+)", out).group(1))
+    # bf16 DECODE in a second process (the first one's peak memory stays fp32's alone); it
+    # alternates fp32 and bf16 rounds itself, so its ratio is side by side too.
+    bf16_out = subprocess.run([str(binary), "--repeats", "6", "--bf16", "--no-peak"], check=True,
+                              capture_output=True, text=True).stdout
+    bf16_figures = dict(re.findall(r"^(\w+) ([0-9.]+)$", bf16_out, re.M))
     step = published_iteration()
     t1 = torch_median_seconds(step, 1, min_run_seconds=0.0, runs=5)
     t2 = torch_median_seconds(step, 2, min_run_seconds=0.0, runs=5)
@@ -95,6 +100,13 @@ def compare_train_step(args, torch_median_seconds):
     print("train_step: one iteration, B=32, T=4, sun360 (PyTorch %s)" % torch.__version__)
     print("  lookaround %.3f s   PyTorch 1 thread %.3f s, 2 threads %.3f s   ratio ours/best %.2f"
           % (ours, t1, t2, ours / best))
+    print("  PyTorch's best / lookaround: x%.2f" % (best / ours))
+    if "train_step_bf16_seconds" in bf16_figures:
+        bf16 = float(bf16_figures["train_step_bf16_seconds"])
+        print("  lookaround with bf16 DECODE %.3f s (fp32 %s s in the same process, x%s): "
+              "PyTorch's best / lookaround bf16: x%.2f%s"
+              % (bf16, bf16_figures["train_step_seconds"], bf16_figures["bf16_speedup"],
+                 best / bf16, "" if "bf16_note" not in bf16_out else " (emulated: no AVX512_BF16)"))
     print("  lookaround act-only glimpse (batch 1): %.3f ms" % act_ms)
     figures = dict(re.findall(r"^(\w+) ([0-9.]+)$", out, re.M))
     if "share_of_peak" in figures:

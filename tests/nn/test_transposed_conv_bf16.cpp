@@ -1,11 +1,12 @@
 // bf16 precision of the direct ConvTranspose2d kernels (kernels/tap_conv_bf16.hpp): the
 // emulated path is fp32 on rounded operands exactly, the vdpbf16ps path matches it up to the
-// order of fp32 additions, the weight gradient stays fp32, and the error against fp32 is bf16's.
+// order of fp32 additions, and the error against fp32 is bf16's.
 // (Test cases inside the namespace: the test files of a folder are built as one unit.)
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
 #include <lookaround/nn/conv_transpose2d.hpp>
+#include <lookaround/nn/conv_transpose2d_leaky_relu.hpp>
 #include <lookaround/nn/kernels/bf16.hpp>
 #include <support/gradcheck.hpp>
 
@@ -66,18 +67,18 @@ void check_shape(const Shape& c) {
   const Pass em = run(emulated, layer, w, b, x, dy);
   const Pass hw = run(hardware, layer, w, b, x, dy);
 
-  // Emulated bf16 is fp32 on rounded weights and inputs, bit for bit; its weight gradient is
-  // fp32's (it sums over the batch from unrounded operands).
+  // Emulated bf16 is fp32 on rounded weights, inputs and output gradients, bit for bit.
   const Pass on_rounded = run(fp32, layer, rounded(w), b, rounded(x), rounded(dy));
   CHECK(em.y == on_rounded.y);
   CHECK(em.dx == on_rounded.dx);
-  CHECK(em.dw == full.dw);
-  CHECK(hw.dw == full.dw);
+  CHECK(em.dw == on_rounded.dw);
 
   // vdpbf16ps adds two products before the sum: only the order of fp32 additions differs.
   const double y_scale = full.y.cwiseAbs().maxCoeff(), dx_scale = full.dx.cwiseAbs().maxCoeff();
+  const double dw_scale = full.dw.cwiseAbs().maxCoeff();
   CHECK(max_error(hw.y, em.y) <= 1e-5 * y_scale);
   CHECK(max_error(hw.dx, em.dx) <= 1e-5 * dx_scale);
+  CHECK(max_error(hw.dw, em.dw) <= 1e-5 * dw_scale);
 
   // Against fp32: each operand carries a relative error of at most 2^-9; the sums of many
   // such products stay within 1 % of the largest output.
@@ -121,7 +122,7 @@ TEST_CASE("bf16 channel pairs interleave planes, zero past the last channel", "[
       }
 }
 
-TEST_CASE("ConvTranspose2d in bf16: rounded operands, fp32 sums and weight gradient",
+TEST_CASE("ConvTranspose2d in bf16: rounded operands and fp32 sums, in all three products",
           "[nn][conv_transpose2d][kernels][bf16]") {
   const Shape shapes[] = {
       {3, 17, 19, 5, 2, 2, 1, 5, 3},   // odd channels: a half-empty last pair
@@ -135,6 +136,33 @@ TEST_CASE("ConvTranspose2d in bf16: rounded operands, fp32 sums and weight gradi
                   << s.height << "x" << s.width);
     check_shape(s);
   }
+}
+
+TEST_CASE("ConvTranspose2dLeakyReLU in bf16: within bf16's rounding of fp32, bias gradient fp32",
+          "[nn][conv_transpose2d][kernels][bf16]") {
+  Rng rng(8);
+  nn::ConvTranspose2d<float> conv(64, 48, 5, 2, 2, 1, 4, 4, "up");
+  conv.reset_parameters(nn::Init::pytorch, rng);
+  conv.bias().value = random_of(1, 48, rng);
+  nn::ConvTranspose2dLeakyReLU<float> full(conv, 0.2), half(conv, 0.2);
+  half.conv().set_precision(nn::Precision::bf16);
+  const auto x = random_of(5, conv.in_features(), rng);
+  const auto dy = random_of(5, conv.out_features(), rng);
+  nn::Tensor<float> y1, y2, dx1, dx2;
+  nn::ConvTranspose2dLeakyReLU<float>::Cache c1, c2;
+  full.forward(x, y1, c1);
+  half.forward(x, y2, c2);
+  full.backward(dy, &dx1, c1);
+  half.backward(dy, &dx2, c2);
+  const auto relative = [](const nn::Tensor<float>& a, const nn::Tensor<float>& b) {
+    return max_error(a, b) / static_cast<double>(a.cwiseAbs().maxCoeff());
+  };
+  CHECK(relative(y1, y2) < 1e-2);
+  CHECK(relative(dx1, dx2) < 1e-2);
+  CHECK(relative(full.conv().weight().grad, half.conv().weight().grad) < 1e-2);
+  // The LeakyReLU's sign comes from each one's own output, which bf16 may flip near 0: the
+  // bias gradients (sums of the masked fp32 gradient) agree to the few entries that flipped.
+  CHECK(relative(full.conv().bias().grad, half.conv().bias().grad) < 1e-2);
 }
 
 TEST_CASE("bf16 precision is refused for double layers and reported by the layer",

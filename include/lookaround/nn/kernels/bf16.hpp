@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -51,34 +52,55 @@ inline Eigen::Index pair_planes(int channels) {
   return (channels + 1) / 2;
 }
 
+/// WRITES out[2i] = a[i] and out[2i + 1] = i < nb ? b[i] : 0 (b may be null: nb = 0), as bf16,
+/// for i < n.
+inline void interleave(const float* a, const float* b, Eigen::Index n, Eigen::Index nb, bf16* out) {
+  if (!b) nb = 0;
+  Eigen::Index i = 0;
+#if LOOKAROUND_BF16_KERNELS
+  // [a0..a15, b0..b15] as bf16, then interleaved to [a0, b0, a1, b1, ...].
+  const __m512i order = _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24,
+                                         8, 23, 7, 22, 6, 21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
+  const auto mask = [](Eigen::Index left) {
+    return left >= 16 ? __mmask16(0xffff) : left <= 0 ? __mmask16(0) : __mmask16((1u << left) - 1);
+  };
+  for (; i < n; i += 16) {
+    const Eigen::Index left = n - i;
+    const __m512 e = _mm512_maskz_loadu_ps(mask(left), a + i);
+    const __m512 o =
+        nb > i ? _mm512_maskz_loadu_ps(mask(std::min(left, nb - i)), b + i) : _mm512_setzero_ps();
+    const __m512i both = reinterpret_cast<__m512i>(_mm512_cvtne2ps_pbh(o, e));
+    const __mmask32 m2 =
+        left >= 16 ? __mmask32(0xffffffffu) : __mmask32((std::uint64_t{1} << (2 * left)) - 1);
+    _mm512_mask_storeu_epi16(out + 2 * i, m2, _mm512_permutexvar_epi16(order, both));
+  }
+#endif
+  for (; i < n; ++i) {
+    out[2 * i] = to_bf16(a[i]);
+    out[2 * i + 1] = i < nb ? to_bf16(b[i]) : bf16(0);
+  }
+}
+
 /// WRITES dst (pair_planes(channels) * plane * 2 values) from fp32 planes src.
 inline void interleave_pairs(const float* src, int channels, Eigen::Index plane, bf16* dst) {
   for (int q = 0; q < pair_planes(channels); ++q) {
     const float* even = src + Eigen::Index{2 * q} * plane;
-    const float* odd = 2 * q + 1 < channels ? even + plane : nullptr;
-    bf16* out = dst + Eigen::Index{q} * plane * 2;
-    Eigen::Index i = 0;
-#if LOOKAROUND_BF16_KERNELS
-    // [e0..e15, o0..o15] as bf16, then interleaved to [e0, o0, e1, o1, ...].
-    const __m512i order =
-        _mm512_set_epi16(31, 15, 30, 14, 29, 13, 28, 12, 27, 11, 26, 10, 25, 9, 24, 8, 23, 7, 22, 6,
-                         21, 5, 20, 4, 19, 3, 18, 2, 17, 1, 16, 0);
-    for (; i < plane; i += 16) {
-      const Eigen::Index left = plane - i;
-      const __mmask16 m = left >= 16 ? __mmask16(0xffff) : __mmask16((1u << left) - 1);
-      const __m512 e = _mm512_maskz_loadu_ps(m, even + i);
-      const __m512 o = odd ? _mm512_maskz_loadu_ps(m, odd + i) : _mm512_setzero_ps();
-      const __m512i both = reinterpret_cast<__m512i>(_mm512_cvtne2ps_pbh(o, e));
-      const __mmask32 m2 =
-          left >= 16 ? __mmask32(0xffffffffu) : __mmask32((std::uint64_t{1} << (2 * left)) - 1);
-      _mm512_mask_storeu_epi16(out + 2 * i, m2, _mm512_permutexvar_epi16(order, both));
-    }
-#endif
-    for (; i < plane; ++i) {
-      out[2 * i] = to_bf16(even[i]);
-      out[2 * i + 1] = odd ? to_bf16(odd[i]) : bf16(0);
-    }
+    interleave(even, even + plane, plane, 2 * q + 1 < channels ? plane : 0,
+               dst + Eigen::Index{q} * plane * 2);
   }
+}
+
+/// Rows of `columns` outputs padded to whole pairs of columns (the last pair half zero when
+/// columns is odd), as the bf16 weight gradient takes them.
+inline int pair_columns(int columns) {
+  return (columns + 1) / 2 * 2;
+}
+
+/// Step pairs: WRITES dst[2i] = src[i] and dst[2i + 1] = src[i + step] (0 past n), as bf16, for
+/// i < n: the two values a stride-`step` window reads at neighbouring outputs, so that a
+/// reduction over outputs (a weight gradient) takes them two at a time.
+inline void interleave_steps(const float* src, Eigen::Index n, int step, bf16* dst) {
+  interleave(src, n > step ? src + step : nullptr, n, n - step, dst);
 }
 
 }  // namespace lookaround::nn::kernels

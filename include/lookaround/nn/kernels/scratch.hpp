@@ -43,7 +43,8 @@ struct PoolPhases {};              ///< a plane's columns split by phase (column
 struct PackedWeightsBf16 {};       ///< weights packed in channel pairs of bf16
 struct PaddedImageBf16 {};         ///< a zero-bordered image in channel pairs of bf16
 struct PaddedGradientBf16 {};      ///< a zero-bordered output gradient in channel pairs of bf16
-struct RoundedGradient {};         ///< a padded output gradient rounded to bf16 values
+struct PaddedGradientSteps {};     ///< a padded output gradient in bf16 pairs one stride apart
+struct ChannelsLastInputBf16 {};   ///< a layer's input, channels-last, in bf16 pairs of columns
 struct PoolRow {};                 ///< one row of window sums or spread gradients
 }  // namespace buffer
 

@@ -5,12 +5,26 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/simd.hpp"
 
 namespace lookaround::nn::kernels {
+
+/// Calls f(std::integral_constant<int, v>{}) with v = n clamped to [Lo, Hi]: a runtime size
+/// picks the kernel compiled for it (register blocks need their sizes at compile time).
+template <int Lo, int Hi, class F>
+void with_constant(int n, F&& f) {
+  if constexpr (Lo == Hi)
+    f(std::integral_constant<int, Lo>{});
+  else if (n <= Lo)
+    f(std::integral_constant<int, Lo>{});
+  else
+    with_constant<Lo + 1, Hi>(n, std::forward<F>(f));
+}
 
 /// One pass of a convolution written as taps: for outputs (a, b) with a < rows, b < cols,
 ///   out[o, row0 + a * out_step, col0 + b * out_step] =
@@ -103,28 +117,9 @@ struct TapShape {
   void accumulate_weight_grad(int k, int step, int rows, int cols, const S* xp, const S* dyt, int n,
                               int cb, int c_lo, int c_hi, S* dwt) const {
     const GradArgs a{rows, cols, step, n, xp, dyt, dwt};
-    for (int c = c_lo; c < c_hi; ++c) switch (k) {
-        case 1:
-          weight_grad<1>(a, cb, c);
-          break;
-        case 2:
-          weight_grad<2>(a, cb, c);
-          break;
-        case 3:
-          weight_grad<3>(a, cb, c);
-          break;
-        case 4:
-          weight_grad<4>(a, cb, c);
-          break;
-        case 5:
-          weight_grad<5>(a, cb, c);
-          break;
-        case 6:
-          weight_grad<6>(a, cb, c);
-          break;
-        default:
-          weight_grad<7>(a, cb, c);
-      }
+    with_constant<1, max_kernel>(k, [&](auto kernel) {
+      for (int c = c_lo; c < c_hi; ++c) weight_grad<decltype(kernel)::value>(a, cb, c);
+    });
   }
   static constexpr int max_kernel = 7;
 
@@ -134,24 +129,9 @@ struct TapShape {
   template <int Step>
   void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
                 S slope) const {
-    switch (p.seg) {
-      case 1:
-        return run_segments<1, Step>(p, xp, packed, bias, out, slope);
-      case 2:
-        return run_segments<2, Step>(p, xp, packed, bias, out, slope);
-      case 3:
-        return run_segments<3, Step>(p, xp, packed, bias, out, slope);
-      case 4:
-        return run_segments<4, Step>(p, xp, packed, bias, out, slope);
-      case 5:
-        return run_segments<5, Step>(p, xp, packed, bias, out, slope);
-      case 6:
-        return run_segments<6, Step>(p, xp, packed, bias, out, slope);
-      case 7:
-        return run_segments<7, Step>(p, xp, packed, bias, out, slope);
-      default:
-        return run_segments<8, Step>(p, xp, packed, bias, out, slope);
-    }
+    with_constant<1, TapPass::max_seg>(p.seg, [&](auto r) {
+      run_segments<decltype(r)::value, Step>(p, xp, packed, bias, out, slope);
+    });
   }
 
   /// Step 0 means the pass's own (runtime) step, with R == 1.

@@ -35,6 +35,19 @@ class TapShapeBf16 {
               to_bf16(weight(c, o, p.weight_tap[t]));
   }
 
+  /// As TapShape<float>::accumulate_weight_grad, the sum over outputs taken two columns at a
+  /// time: xs_j = xs + j * (in_c * plane() * 2) are padded inputs as interleave_steps(plane,
+  /// step) made them, and dyt_j = dyt + j * rows * pair_columns(cols) * out_c_pad output
+  /// gradients, channels-last, each channel's values of columns 2b and 2b + 1 side by side
+  /// (rows of pair_columns(cols)).
+  void accumulate_weight_grad(int k, int step, int rows, int cols, const bf16* xs, const bf16* dyt,
+                              int n, int cb, int c_lo, int c_hi, float* dwt) const {
+    const GradArgs a{rows, cols, step, n, xs, dyt, dwt};
+    with_constant<1, TapShape<float>::max_kernel>(k, [&](auto kernel) {
+      for (int c = c_lo; c < c_hi; ++c) weight_grad<decltype(kernel)::value>(a, cb, c);
+    });
+  }
+
   /// As TapShape<float>::run.
   void run(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
            float slope = 1.0f) const {
@@ -47,24 +60,9 @@ class TapShapeBf16 {
   template <int Step>
   void run_step(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
                 float slope) const {
-    switch (p.seg) {
-      case 1:
-        return run_segments<1, Step>(p, xp, packed, bias, out, slope);
-      case 2:
-        return run_segments<2, Step>(p, xp, packed, bias, out, slope);
-      case 3:
-        return run_segments<3, Step>(p, xp, packed, bias, out, slope);
-      case 4:
-        return run_segments<4, Step>(p, xp, packed, bias, out, slope);
-      case 5:
-        return run_segments<5, Step>(p, xp, packed, bias, out, slope);
-      case 6:
-        return run_segments<6, Step>(p, xp, packed, bias, out, slope);
-      case 7:
-        return run_segments<7, Step>(p, xp, packed, bias, out, slope);
-      default:
-        return run_segments<8, Step>(p, xp, packed, bias, out, slope);
-    }
+    with_constant<1, TapPass::max_seg>(p.seg, [&](auto r) {
+      run_segments<decltype(r)::value, Step>(p, xp, packed, bias, out, slope);
+    });
   }
 
   static __m512i load_pair(const bf16* p) {  // one channel pair, to every 32-bit lane
@@ -135,6 +133,56 @@ class TapShapeBf16 {
       }
   }
   static constexpr int chunk_bytes = 32 * 1024;
+
+  struct GradArgs {
+    int rows, cols, step, n;
+    const bf16 *xs, *dyt;
+    float* dwt;
+  };
+
+  template <int K>
+  void weight_grad(const GradArgs& a, int cb, int c) const {
+    constexpr int rows = K <= 5 ? 2 : 1;  // as the fp32 kernel: 2 * K * vectors accumulators
+    int ki = 0;
+    for (; ki + rows <= K; ki += rows) weight_grad_rows<K, rows>(a, cb, c, ki);
+    for (; ki < K; ++ki) weight_grad_rows<K, 1>(a, cb, c, ki);
+  }
+
+  template <int K, int G>
+  void weight_grad_rows(const GradArgs& a, int cb, int c, int ki0) const {
+    __m512 acc[G][K][vectors];
+    for (int g = 0; g < G; ++g)
+      for (int j = 0; j < K; ++j)
+        for (int v = 0; v < vectors; ++v) acc[g][j][v] = _mm512_setzero_ps();
+    const int pad_c = s_.out_c_pad, pairs = pair_columns(a.cols) / 2;
+    const Eigen::Index input_size = s_.padded_size() * 2;
+    const Eigen::Index grad_size = Eigen::Index{a.rows} * pairs * pad_c * 2;
+    for (int sample = 0; sample < a.n; ++sample)
+      for (int y = 0; y < a.rows; ++y) {
+        const bf16* xr = a.xs + sample * input_size +
+                         (c * s_.plane() + (Eigen::Index{y} * a.step + ki0) * s_.wp) * 2;
+        const bf16* d = a.dyt + sample * grad_size + (Eigen::Index{y} * pairs * pad_c + cb) * 2;
+        for (int x = 0; x < pairs; ++x, d += pad_c * 2, xr += 2 * a.step * 2) {
+          __m512bh dv[vectors];
+          for (int v = 0; v < vectors; ++v)
+            dv[v] = reinterpret_cast<__m512bh>(_mm512_loadu_si512(d + v * lanes * 2));
+          for (int g = 0; g < G; ++g)
+            for (int j = 0; j < K; ++j) {
+              const __m512bh xb = reinterpret_cast<__m512bh>(load_pair(xr + (g * s_.wp + j) * 2));
+              for (int v = 0; v < vectors; ++v)
+                acc[g][j][v] = _mm512_dpbf16_ps(acc[g][j][v], dv[v], xb);
+            }
+        }
+      }
+    for (int g = 0; g < G; ++g)
+      for (int j = 0; j < K; ++j) {
+        float* dst = a.dwt + ((Eigen::Index{c} * K + ki0 + g) * K + j) * pad_c + cb;
+        for (int v = 0; v < vectors; ++v) {
+          float* q = dst + v * lanes;
+          _mm512_storeu_ps(q, _mm512_add_ps(_mm512_loadu_ps(q), acc[g][j][v]));
+        }
+      }
+  }
 
   const TapShape<float>& s_;
 };

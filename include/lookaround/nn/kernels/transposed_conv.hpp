@@ -62,8 +62,9 @@ class DirectTransposedConv {
     plan_backward();
   }
 
-  /// bf16: the forward and the input gradient multiply bf16-rounded weights and inputs with
-  /// fp32 sums (the weight gradient stays fp32: it sums products over the whole batch). With
+  /// bf16: the forward, the input gradient and the weight gradient multiply bf16-rounded
+  /// operands (weights, inputs, output gradients) with fp32 sums; the bias gradient sums the
+  /// fp32 output gradient. With
   /// AVX512_BF16 in vdpbf16ps; `emulate` (the default elsewhere) rounds the operands and runs the
   /// fp32 kernels, the same numerics up to the order of additions. float only.
   void set_precision(Precision p, bool emulate = !bf16_hardware()) {
@@ -129,8 +130,14 @@ class DirectTransposedConv {
     // in sample order, so the result does not depend on the batch's size in memory either.
     constexpr int group = 8, chunk = 8;
     const Eigen::Index per = std::min<Eigen::Index>(batch, chunk);
+    const bool bf16_grad = dw && bf16_kernels();
     S* dyp = scratch<buffer::PaddedGradient, S>(per * padded);
-    S* xt = dw ? scratch<buffer::ChannelsLastInput, S>(per * grad) : nullptr;
+    S* xt = dw && !bf16_grad ? scratch<buffer::ChannelsLastInput, S>(per * grad) : nullptr;
+    // bf16: the weight gradient's operands in pairs of neighbouring outputs (tap_conv_bf16.hpp).
+    const Eigen::Index pair_grad = Eigen::Index{g_.grid_h} * pair_columns(g_.grid_w) * pad_c;
+    bf16* xt2 = bf16_grad ? scratch<buffer::ChannelsLastInputBf16, bf16>(per * pair_grad) : nullptr;
+    bf16* steps =
+        bf16_grad ? scratch<buffer::PaddedGradientSteps, bf16>(per * padded * 2) : nullptr;
     S* sums = db ? scratch<buffer::BiasGradPartials, S>(batch * g_.channels) : nullptr;
     S* dwt = dw ? scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c) : nullptr;
     if (dwt) std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
@@ -148,19 +155,27 @@ class DirectTransposedConv {
         if (sums)  // the border is zero: a plane's sum is its channel's
           for (int c = 0; c < g_.channels; ++c)
             sums[b * g_.channels + c] = ordered_sum(gp + c * down_.plane(), down_.plane());
+        if (rounds()) round_operands(gp, padded);  // the bias gradient stays fp32's
         if (dx) input_gradient(gp, packed, packed_bf16, dx + b * grid_stride());
+        const S* in = x + b * grid_stride();
+        if (bf16_grad)
+          return weight_grad_operands_bf16(gp, in, steps + j * padded * 2, xt2 + j * pair_grad);
         if (!xt) return;
         S* t = xt + j * grad;
-        const S* in = x + b * grid_stride();
         if (pad_c != grid_c_) std::fill(t, t + grad, S(0));
         for (int c = 0; c < grid_c_; ++c)
           for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
+        if (rounds()) round_operands(t, grad);
       });
       if (!dwt) continue;
       for_each_item(blocks * groups, [&](int item) {
         const int cb = item / groups * TapShape<S>::block, c_lo = item % groups * group;
-        down_.accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp, xt, n, cb,
-                                     c_lo, std::min(c_lo + group, g_.channels), dwt);
+        const int c_hi = std::min(c_lo + group, g_.channels);
+        if (bf16_grad)
+          weight_grad_bf16(steps, xt2, n, cb, c_lo, c_hi, dwt);
+        else
+          down_.accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp, xt, n, cb,
+                                       c_lo, c_hi, dwt);
       });
     }
     if (sums)
@@ -193,6 +208,38 @@ class DirectTransposedConv {
     return nullptr;
   }
 
+  /// The bf16 weight gradient's operands of one sample: its padded output gradient gp in
+  /// step pairs and its input in (channels-last) pairs of columns.
+  void weight_grad_operands_bf16(const S* gp, const S* in, bf16* steps, bf16* pairs) const {
+#if LOOKAROUND_BF16_KERNELS
+    if constexpr (std::is_same_v<S, float>) {
+      interleave_steps(gp, down_.padded_size(), g_.stride, steps);
+      const int pad_c = down_.out_c_pad, w = g_.grid_w;
+      const int half = pair_columns(w) / 2;
+      const Eigen::Index n_pix = Eigen::Index{g_.grid_h} * w;
+      const Eigen::Index size = Eigen::Index{g_.grid_h} * half * pad_c * 2;
+      if (pad_c != grid_c_ || w % 2) std::fill(pairs, pairs + size, bf16(0));
+      for (int c = 0; c < grid_c_; ++c)
+        for (int r = 0; r < g_.grid_h; ++r)
+          for (int q = 0; q < w; ++q)
+            pairs[((Eigen::Index{r} * half + q / 2) * pad_c + c) * 2 + q % 2] =
+                to_bf16(in[c * n_pix + Eigen::Index{r} * w + q]);
+      return;
+    }
+#endif
+    (void)gp, (void)in, (void)steps, (void)pairs;
+  }
+  void weight_grad_bf16(const bf16* steps, const bf16* pairs, int n, int cb, int c_lo, int c_hi,
+                        S* dwt) const {
+#if LOOKAROUND_BF16_KERNELS
+    if constexpr (std::is_same_v<S, float>) {
+      return TapShapeBf16(down_).accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w,
+                                                        steps, pairs, n, cb, c_lo, c_hi, dwt);
+    }
+#endif
+    (void)steps, (void)pairs, (void)n, (void)cb, (void)c_lo, (void)c_hi, (void)dwt;
+  }
+
   /// dx of one sample from its padded output gradient gp, by the kernels precision_ picks.
   void input_gradient(const S* gp, const S* packed, const bf16* packed_bf16, S* dx) const {
 #if LOOKAROUND_BF16_KERNELS
@@ -206,11 +253,7 @@ class DirectTransposedConv {
 #else
     (void)packed_bf16;
 #endif
-    if (!rounds()) return down_.run(conv_, gp, packed, nullptr, dx);
-    S* rounded = scratch<buffer::RoundedGradient, S>(down_.padded_size());  // gp feeds dw too
-    std::copy(gp, gp + down_.padded_size(), rounded);
-    round_operands(rounded, down_.padded_size());
-    down_.run(conv_, rounded, packed, nullptr, dx);
+    down_.run(conv_, gp, packed, nullptr, dx);  // emulated bf16: gp is rounded already
   }
 
 #if LOOKAROUND_BF16_KERNELS
