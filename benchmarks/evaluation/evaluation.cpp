@@ -13,6 +13,7 @@
 #include <lookaround/evaluation/evaluator.hpp>
 #include <lookaround/policies/learned_policy.hpp>
 #include <string>
+#include <support/random_viewgrids.hpp>
 #include <support/timing.hpp>
 #include <vector>
 
@@ -67,9 +68,7 @@ int main(int argc, char** argv) {
     }
   }
   Rng rng(1);
-  ViewgridBatch<G, std::uint8_t> grids(static_cast<std::size_t>(viewgrids));
-  for (std::size_t k = 0; k < grids.size() * G::grid_size; ++k)
-    grids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
+  const auto grids = bench::random_viewgrids<G>(static_cast<std::size_t>(viewgrids), rng);
   std::array<double, G::channels> mean{};
   mean.fill(0.5);
   model::LookAroundModel<G, paper_actions, float> m;

@@ -14,6 +14,7 @@
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <string>
+#include <support/random_viewgrids.hpp>
 #include <support/timing.hpp>
 #include <vector>
 
@@ -48,9 +49,7 @@ int main(int argc, char** argv) {
     mpi::MpiCommunicator world;
     Rng rng(1);
     Dataset<G> data;
-    data.train.viewgrids = ViewgridBatch<G, std::uint8_t>(32);
-    for (std::size_t k = 0; k < 32u * G::grid_size; ++k)
-      data.train.viewgrids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
+    data.train.viewgrids = bench::random_viewgrids<G>(32, rng);
     model::LookAroundModel<G, paper_actions, float> m;
     m.reset_parameters(rng);
     training::TrainOptions o;

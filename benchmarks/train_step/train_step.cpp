@@ -18,6 +18,7 @@
 #include <string>
 #include <support/fp32_peak.hpp>
 #include <support/peak_memory.hpp>
+#include <support/random_viewgrids.hpp>
 #include <support/timing.hpp>
 #include <vector>
 
@@ -96,9 +97,7 @@ int main(int argc, char** argv) {
   }
   Rng rng(1);
   Dataset<G> data;
-  data.train.viewgrids = ViewgridBatch<G, std::uint8_t>(32);
-  for (std::size_t k = 0; k < 32u * G::grid_size; ++k)
-    data.train.viewgrids.data()[k] = static_cast<std::uint8_t>(uniform_int(rng, 256));
+  data.train.viewgrids = bench::random_viewgrids<G>(32, rng);
   // With --bf16, rounds of fp32 and bf16 alternate and each keeps its best round's median, so
   // a burst of load on the shared machine falls on both alike.
   const int rounds = bf16 ? 3 : 1, per_round = bf16 ? std::max(1, repeats / 2) : repeats;

@@ -51,9 +51,9 @@ class ConvTranspose2d {
   Parameter<S>& weight() { return weight_; }
   Parameter<S>& bias() { return bias_; }
 
-  /// What forward and the input gradient multiply in (precision.hpp; float layers only). Only
-  /// the direct kernels take bf16: shapes they do not run (few channels, strides over 2) stay
-  /// fp32, as does the weight gradient.
+  /// What forward and both gradients multiply in (precision.hpp; float layers only). Only the
+  /// direct kernels take bf16: shapes they do not run (few channels, strides over 2) stay fp32,
+  /// as does the bias gradient.
   void set_precision(Precision p) {
     if (p == Precision::bf16 && !std::is_same_v<S, float>)
       throw std::invalid_argument(weight_.name + ": bf16 precision needs float layers");

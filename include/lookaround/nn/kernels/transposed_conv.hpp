@@ -64,9 +64,9 @@ class DirectTransposedConv {
 
   /// bf16: the forward, the input gradient and the weight gradient multiply bf16-rounded
   /// operands (weights, inputs, output gradients) with fp32 sums; the bias gradient sums the
-  /// fp32 output gradient. With
-  /// AVX512_BF16 in vdpbf16ps; `emulate` (the default elsewhere) rounds the operands and runs the
-  /// fp32 kernels, the same numerics up to the order of additions. float only.
+  /// fp32 output gradient. With AVX512_BF16 in vdpbf16ps; `emulate` (the default elsewhere)
+  /// rounds the operands and runs the fp32 kernels, the same numerics up to the order of
+  /// additions. float only.
   void set_precision(Precision p, bool emulate = !bf16_hardware()) {
     if (p == Precision::bf16 && !std::is_same_v<S, float>)
       throw std::invalid_argument("bf16 precision needs float layers");
@@ -86,8 +86,10 @@ class DirectTransposedConv {
     S* padded_bias = scratch<buffer::PaddedBias, S>(up_.out_c_pad);
     std::fill(padded_bias, padded_bias + up_.out_c_pad, S(0));
     std::copy(bias, bias + g_.channels, padded_bias);
-    if constexpr (std::is_same_v<S, float> && bf16_hardware())
+#if LOOKAROUND_BF16_KERNELS
+    if constexpr (std::is_same_v<S, float>)
       if (bf16_kernels()) return forward_bf16(weight, padded_bias, grid, batch, image, slope);
+#endif
     S* packed = scratch<buffer::PackedWeights, S>(packed_total_);
     for (std::size_t p = 0; p < phases_.size(); ++p)
       up_.pack(phases_[p], weight, packed + packed_at_[p]);
@@ -187,8 +189,12 @@ class DirectTransposedConv {
   }
 
  private:
-  bool rounds() const { return precision_ == Precision::bf16 && emulate_; }
-  bool bf16_kernels() const { return precision_ == Precision::bf16 && !emulate_; }
+  bool rounds() const {
+    return precision_ == Precision::bf16 && emulate_;
+  }
+  bool bf16_kernels() const {
+    return precision_ == Precision::bf16 && !emulate_;
+  }
   static void round_operands(S* v, Eigen::Index n) {
     if constexpr (std::is_same_v<S, float>) round_to_bf16(v, n);
   }
@@ -265,19 +271,21 @@ class DirectTransposedConv {
       Eigen::Index total = 0;
       for (const TapPass& p : phases_) total += bf.packed_size(p);
       bf16* packed = scratch<buffer::PackedWeightsBf16, bf16>(total);
-      std::vector<const bf16*> at;
+      bf16* at = packed;  // the phases' packed weights, one after another
       for (const TapPass& p : phases_) {
-        at.push_back(packed);
-        bf.pack(p, weight, packed);
-        packed += bf.packed_size(p);
+        bf.pack(p, weight, at);
+        at += bf.packed_size(p);
       }
       for_each_item(static_cast<int>(batch), [&](int b) {
         S* xp = scratch<buffer::PaddedImage, S>(up_.padded_size());
         up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
         bf16* pairs = scratch<buffer::PaddedImageBf16, bf16>(bf.padded_size());
         interleave_pairs(xp, up_.in_c, up_.plane(), pairs);
-        for (std::size_t p = 0; p < phases_.size(); ++p)
-          bf.run(phases_[p], pairs, at[p], padded_bias, image + b * image_stride(), slope);
+        const bf16* weights = packed;
+        for (const TapPass& p : phases_) {
+          bf.run(p, pairs, weights, padded_bias, image + b * image_stride(), slope);
+          weights += bf.packed_size(p);
+        }
       });
     }
   }
