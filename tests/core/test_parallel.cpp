@@ -1,9 +1,11 @@
 #include <atomic>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/core/random.hpp>
 #include <numeric>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 using namespace lookaround;
@@ -65,4 +67,16 @@ TEST_CASE("portable random draws are in range and seeded", "[random]") {
   CHECK(std::abs(s2 / 20000 - 1.0) < 0.05);
   Rng c = derived_rng(1, 2), d = derived_rng(1, 3);
   CHECK(c() != d());
+}
+
+TEST_CASE("parallel_for: jobs back to back and after the workers have gone to sleep",
+          "[parallel]") {
+  // Workers spin a little after a job, then sleep: both ways of taking the next job are taken.
+  set_thread_count(2);
+  std::atomic<long> total{0};
+  for (int round = 0; round < 200; ++round) {
+    if (round % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    parallel_for(0, 10, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) { total += hi - lo; });
+  }
+  CHECK(total == 2000);
 }

@@ -94,6 +94,9 @@ TEST_CASE("Conv2d gradients match finite differences", "[nn][conv2d][gradcheck]"
   SECTION("direct: 3x3 pad 0, 16 -> 16 channels") {
     check_conv_gradients({2, 16, 16, 3, 1, 0, 5, 9});
   }
+  SECTION("direct forward, lowered input gradient: 3 -> 16 channels") {
+    check_conv_gradients({3, 3, 16, 5, 1, 2, 6, 11});
+  }
   SECTION("direct: 7x7 pad 3 and 2x2 pad 1") {
     check_conv_gradients({2, 16, 17, 7, 1, 3, 4, 5});
     check_conv_gradients({2, 17, 16, 2, 1, 1, 3, 4});

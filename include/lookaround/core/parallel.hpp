@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -27,10 +28,11 @@ class WorkerPool {
 
   void resize(int threads) {
     stop();
-    stopping_ = false;
+    stopping_.store(false, std::memory_order_relaxed);
     // New workers start from the current generation: a job that already ran is not theirs.
+    const unsigned long now = generation_.load(std::memory_order_relaxed);
     for (int k = 1; k < std::max(1, threads); ++k)
-      workers_.emplace_back([this, k, g = generation_] { loop(k, g); });
+      workers_.emplace_back([this, k, now] { loop(k, now); });
   }
 
   // Runs job(chunk) for chunk = 0 .. size()-1, chunk 0 on the calling thread.
@@ -39,9 +41,9 @@ class WorkerPool {
     {
       std::lock_guard g(m_);
       job_ = &job;
-      pending_ = size() - 1;
+      pending_.store(size() - 1, std::memory_order_relaxed);
       error_ = nullptr;
-      ++generation_;
+      generation_.fetch_add(1, std::memory_order_release);
     }
     cv_.notify_all();
     std::exception_ptr mine;
@@ -50,22 +52,48 @@ class WorkerPool {
     } catch (...) {
       mine = std::current_exception();
     }
+    spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; });
     std::unique_lock g(m_);
-    done_.wait(g, [this] { return pending_ == 0; });
+    done_.wait(g, [this] { return pending_.load(std::memory_order_relaxed) == 0; });
     job_ = nullptr;
     if (mine) std::rethrow_exception(mine);
     if (error_) std::rethrow_exception(error_);
   }
 
  private:
+  // Jobs come in quick succession (a layer's pass, then the next layer's): waiting a few
+  // microseconds before sleeping saves the futex wake-up, which costs as much as a small job.
+  template <class Ready>
+  static void spin_until(Ready&& ready) {
+    const auto until = std::chrono::steady_clock::now() + spin_time;
+    for (int i = 1; !ready(); ++i) {
+      pause();
+      if (i % 64 == 0 && std::chrono::steady_clock::now() > until) return;
+    }
+  }
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#else
+    std::this_thread::yield();
+#endif
+  }
+
   void loop(int chunk, unsigned long seen) {
     for (;;) {
       const std::function<void(int)>* job;
+      spin_until([&] {
+        return generation_.load(std::memory_order_acquire) != seen ||
+               stopping_.load(std::memory_order_relaxed);
+      });
       {
         std::unique_lock g(m_);
-        cv_.wait(g, [&] { return stopping_ || generation_ != seen; });
-        if (stopping_) return;
-        seen = generation_;
+        cv_.wait(g, [&] {
+          return stopping_.load(std::memory_order_relaxed) ||
+                 generation_.load(std::memory_order_relaxed) != seen;
+        });
+        if (stopping_.load(std::memory_order_relaxed)) return;
+        seen = generation_.load(std::memory_order_relaxed);
         job = job_;
       }
       try {
@@ -75,26 +103,29 @@ class WorkerPool {
         if (!error_) error_ = std::current_exception();
       }
       std::lock_guard g(m_);
-      if (--pending_ == 0) done_.notify_one();
+      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) done_.notify_one();
     }
   }
   void stop() {
     {
       std::lock_guard g(m_);
-      stopping_ = true;
+      stopping_.store(true, std::memory_order_relaxed);
     }
     cv_.notify_all();
     for (auto& w : workers_) w.join();
     workers_.clear();
   }
 
+  static constexpr std::chrono::microseconds spin_time{50};
+
   std::vector<std::thread> workers_;
   std::mutex m_, job_mutex_;
   std::condition_variable cv_, done_;
   const std::function<void(int)>* job_ = nullptr;
-  int pending_ = 0;
-  unsigned long generation_ = 0;
-  bool stopping_ = false;
+  // Written under m_ (so sleepers never miss a change), read without it while spinning.
+  std::atomic<int> pending_{0};
+  std::atomic<unsigned long> generation_{0};
+  std::atomic<bool> stopping_{false};
   std::exception_ptr error_;
 };
 

@@ -33,8 +33,11 @@ class Conv2d {
         weight_(name + ".weight", out_channels, geom_.rows()),
         bias_(name + ".bias", 1, out_channels),
         lowered_(geom_, out_channels) {
-    if (kernels::DirectConv<S>::suitable(in_channels, out_channels, kernel, stride, padding))
+    if (kernels::DirectConv<S>::suitable_forward(out_channels, kernel, stride, padding)) {
       direct_.emplace(in_channels, out_channels, kernel, padding, in_height, in_width);
+      direct_input_grad_ =
+          kernels::DirectConv<S>::suitable(in_channels, out_channels, kernel, stride, padding);
+    }
   }
 
   int in_channels() const { return geom_.channels; }
@@ -77,9 +80,13 @@ class Conv2d {
     S* db = bias_.frozen ? nullptr : bias_.grad.data();
     if (dx) dx->resize(batch, in_features());
     S* dxd = dx ? dx->data() : nullptr;
-    if (direct_)
-      return direct_->run_backward(weight_.value.data(), cache.x.data(), dy.data(), batch, dw, db,
-                                   dxd);
+    if (direct_) {
+      direct_->run_backward(weight_.value.data(), cache.x.data(), dy.data(), batch, dw, db,
+                            direct_input_grad_ ? dxd : nullptr);
+      if (dxd && !direct_input_grad_)
+        lowered_.grid_side(dy.data(), batch, weight_.value.data(), nullptr, dxd);
+      return;
+    }
     if (dw) lowered_.image_side(cache.x.data(), batch, nullptr, nullptr, nullptr, dy.data(), dw);
     if (db)
       kernels::add_channel_sums(dy.data(), out_features(), batch, out_channels_, geom_.cols(), db);
@@ -115,6 +122,7 @@ class Conv2d {
   Parameter<S> weight_, bias_;
   kernels::LoweredConv<S> lowered_;                    // im2col + GEMM, or
   std::optional<kernels::DirectConvLayer<S>> direct_;  // the direct kernels, when suitable
+  bool direct_input_grad_ = false;                     // whether the input gradient suits them too
 };
 
 }  // namespace lookaround::nn

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/kernels/row_product.hpp"
 #include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
@@ -36,7 +37,7 @@ class Linear {
   /// Inference: y = x W^T + b.
   void forward(const Tensor<S>& x, Tensor<S>& y) const {
     check(x);
-    y.noalias() = x * weight_.value.transpose();
+    kernels::times_transposed(x, weight_.value, y);
     y.rowwise() += bias_.value.row(0);
   }
   /// Training: as above, keeping what backward needs.

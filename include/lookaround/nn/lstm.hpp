@@ -8,6 +8,7 @@
 
 #include "lookaround/core/random.hpp"
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/kernels/row_product.hpp"
 #include "lookaround/nn/tensor.hpp"
 
 namespace lookaround::nn {
@@ -101,8 +102,8 @@ class LSTM {
     cache.h_prev = prev.h;
     cache.c_prev = prev.c;
     Tensor<S>& g = cache.gates;
-    g.noalias() = cache.x * weight_ih_.value.transpose();
-    g.noalias() += cache.h_prev * weight_hh_.value.transpose();
+    kernels::times_transposed(cache.x, weight_ih_.value, g);
+    kernels::times_transposed(cache.h_prev, weight_hh_.value, g, true);
     g.rowwise() += bias_ih_.value.row(0) + bias_hh_.value.row(0);
     // Scalar std::exp/std::tanh: GCC 12 rejects Eigen's AVX-512 exp/tanh packets with a false
     // -Wuninitialized at -O3, and the scalar functions give the same bits on every ISA.

@@ -10,6 +10,7 @@
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/simd.hpp"
+#include "lookaround/nn/kernels/transpose.hpp"
 
 namespace lookaround::nn::kernels {
 
@@ -47,7 +48,13 @@ struct DirectConv {
   /// Whether these kernels handle the convolution (stride 1, padding below the kernel, channel
   /// counts that fill most of a register block); otherwise the caller lowers to GEMMs.
   static bool suitable(int in_c, int out_c, int k, int stride, int pad) {
-    return stride == 1 && pad < k && k <= max_kernel && in_c * 2 >= block && out_c * 2 >= block;
+    return suitable_forward(out_c, k, stride, pad) && in_c * 2 >= block;
+  }
+  /// Whether the forward and the weight gradient suit them: the output channels fill the
+  /// register blocks, however few input channels (SENSE's first layer sees 1 or 3); the input
+  /// gradient, whose outputs are those input channels, then goes elsewhere.
+  static bool suitable_forward(int out_c, int k, int stride, int pad) {
+    return stride == 1 && pad < k && k <= max_kernel && out_c * 2 >= block;
   }
 
   DirectConv() = default;
@@ -80,9 +87,10 @@ struct DirectConv {
 
   /// Packs a weight (out_c, in_c*k*k), as Conv2d stores it, to (in_c*k*k, out_c_pad).
   void pack_weights(const S* weight, S* packed) const {
-    std::fill(packed, packed + packed_size(), S(0));
-    for (int o = 0; o < out_c; ++o)
-      for (Eigen::Index t = 0; t < taps(); ++t) packed[t * out_c_pad + o] = weight[o * taps() + t];
+    transpose(weight, out_c, taps(), taps(), packed, out_c_pad);
+    if (out_c_pad > out_c)
+      for (Eigen::Index t = 0; t < taps(); ++t)
+        std::fill(packed + t * out_c_pad + out_c, packed + (t + 1) * out_c_pad, S(0));
   }
   /// Packs a Conv2d weight (in_c, out_c*k*k) seen from its input gradient: this convolution
   /// (in = the layer's output channels) uses it transposed and flipped in both directions.
@@ -97,25 +105,26 @@ struct DirectConv {
   }
 
   /// out (out_c x out_h x out_w, planar) = convolution of the padded image `xp` with the packed
-  /// weights, plus `bias` (out_c_pad values) when not null.
-  void run(const S* xp, const S* packed, const S* bias, S* out) const {
+  /// weights, plus `bias` (out_c_pad values) when not null; only output rows [y0, y1) when given.
+  void run(const S* xp, const S* packed, const S* bias, S* out, int y0 = 0, int y1 = -1) const {
+    if (y1 < 0) y1 = out_h;
     switch (seg) {
       case 1:
-        return run_segments<1>(xp, packed, bias, out);
+        return run_segments<1>(xp, packed, bias, out, y0, y1);
       case 2:
-        return run_segments<2>(xp, packed, bias, out);
+        return run_segments<2>(xp, packed, bias, out, y0, y1);
       case 3:
-        return run_segments<3>(xp, packed, bias, out);
+        return run_segments<3>(xp, packed, bias, out, y0, y1);
       case 4:
-        return run_segments<4>(xp, packed, bias, out);
+        return run_segments<4>(xp, packed, bias, out, y0, y1);
       case 5:
-        return run_segments<5>(xp, packed, bias, out);
+        return run_segments<5>(xp, packed, bias, out, y0, y1);
       case 6:
-        return run_segments<6>(xp, packed, bias, out);
+        return run_segments<6>(xp, packed, bias, out, y0, y1);
       case 7:
-        return run_segments<7>(xp, packed, bias, out);
+        return run_segments<7>(xp, packed, bias, out, y0, y1);
       default:
-        return run_segments<8>(xp, packed, bias, out);
+        return run_segments<8>(xp, packed, bias, out, y0, y1);
     }
   }
 
@@ -150,11 +159,11 @@ struct DirectConv {
 
  private:
   template <int R>
-  void run_segments(const S* xp, const S* packed, const S* bias, S* out) const {
+  void run_segments(const S* xp, const S* packed, const S* bias, S* out, int y0, int y1) const {
     const Eigen::Index area = Eigen::Index{out_h} * out_w;
     alignas(64) S tile[R * block];
     for (int cb = 0; cb < out_c_pad; cb += block)
-      for (int y = 0; y < out_h; ++y)
+      for (int y = y0; y < y1; ++y)
         for (int x0 = 0; x0 < wide_w; x0 += R) {
           Packet acc[R][vectors];
           for (int v = 0; v < vectors; ++v) {
@@ -243,16 +252,30 @@ struct DirectConvLayer {
   void run_forward(const S* weight, const S* bias, const S* x, Eigen::Index batch, S* y) const {
     const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
     const Eigen::Index out_stride = Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
-    // Packed once on the calling thread, read by every worker.
-    S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
-    forward.pack_weights(weight, packed);
-    S* padded_bias = scratch<buffer::PaddedBias, S>(forward.out_c_pad);
-    std::fill(padded_bias, padded_bias + forward.out_c_pad, S(0));
-    std::copy(bias, bias + forward.out_c, padded_bias);
-    for_each_item(static_cast<int>(batch), [&](int b) {
+    const int threads = thread_count(), out_h = forward.out_h;
+    // Too few samples to share (the act path's batch of 1): their rows are split instead.
+    const int parts = batch >= 2 * threads
+                          ? 1
+                          : std::min(out_h, static_cast<int>((8 * threads + batch - 1) / batch));
+    const int items = static_cast<int>(batch) * parts;
+    std::atomic<int> next{0};
+    parallel_for(0, threads, [&](std::ptrdiff_t, std::ptrdiff_t, int) {
+      // Each thread packs its own copy: a buffer one core writes and the other reads moves
+      // between their caches on every call, which costs more than packing twice.
+      S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
+      forward.pack_weights(weight, packed);
+      S* padded_bias = scratch<buffer::PaddedBias, S>(forward.out_c_pad);
+      std::fill(padded_bias, padded_bias + forward.out_c_pad, S(0));
+      std::copy(bias, bias + forward.out_c, padded_bias);
       S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
-      forward.pad_image(x + b * in_stride, xp);
-      forward.run(xp, packed, padded_bias, y + b * out_stride);
+      Eigen::Index padded = -1;  // the sample xp holds
+      for (int item = next++; item < items; item = next++) {
+        const int b = item / parts, part = item % parts;
+        if (b != padded) forward.pad_image(x + b * in_stride, xp);
+        padded = b;
+        forward.run(xp, packed, padded_bias, y + b * out_stride, out_h * part / parts,
+                    out_h * (part + 1) / parts);
+      }
     });
   }
 
