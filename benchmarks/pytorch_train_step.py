@@ -66,6 +66,29 @@ def published_iteration():
     return step
 
 
+def published_act_step():
+    """Returns a callable running one act-only glimpse of the published network at batch 1 in
+    evaluation mode without autograd: SENSE, FUSE, the LSTM and ACT, no DECODE (what
+    lookaround's act_step_ms times)."""
+    N, M, C, A = 4, 8, 3, 25
+    torch.manual_seed(0)
+    net = PublishedNetwork(N, M, C, A)
+    net.eval()
+    view = torch.rand(1, C, 32, 32) - 0.5
+    pro = torch.tensor([[0.0, 0.0, 1.0]])
+    hidden = (torch.zeros(1, 1, 256), torch.zeros(1, 1, 256))
+
+    def step():
+        with torch.no_grad():
+            x = net.fuse(torch.cat([net.sense_im(view), net.sense_pro(pro)], dim=1))
+            _, state = net.aggregate(x.unsqueeze(0), hidden)
+            h = state[0][0]
+            act_in = torch.cat([h, pro, torch.ones(1, 1)], dim=1)
+            return F.softmax(net.act(act_in), dim=1)
+
+    return step
+
+
 def peak_memory_mib():
     """This process's peak resident memory (VmHWM; ru_maxrss where /proc is missing, which
     Linux keeps across exec and so can carry a parent's size)."""
@@ -97,6 +120,9 @@ def compare_train_step(args, torch_median_seconds):
     t1 = torch_median_seconds(step, 1, min_run_seconds=0.0, runs=5)
     t2 = torch_median_seconds(step, 2, min_run_seconds=0.0, runs=5)
     best = min(t1, t2)
+    act = published_act_step()
+    a1 = torch_median_seconds(act, 1, runs=9) * 1e3
+    a2 = torch_median_seconds(act, 2, runs=9) * 1e3
     print("train_step: one iteration, B=32, T=4, sun360 (PyTorch %s)" % torch.__version__)
     print("  lookaround %.3f s   PyTorch 1 thread %.3f s, 2 threads %.3f s   ratio ours/best %.2f"
           % (ours, t1, t2, ours / best))
@@ -107,7 +133,9 @@ def compare_train_step(args, torch_median_seconds):
               "PyTorch's best / lookaround bf16: x%.2f%s"
               % (bf16, bf16_figures["train_step_seconds"], bf16_figures["bf16_speedup"],
                  best / bf16, "" if "bf16_note" not in bf16_out else " (emulated: no AVX512_BF16)"))
-    print("  lookaround act-only glimpse (batch 1): %.3f ms" % act_ms)
+    print("  act-only glimpse (batch 1): lookaround %.3f ms   PyTorch 1 thread %.3f ms, "
+          "2 threads %.3f ms: PyTorch's best / lookaround x%.2f"
+          % (act_ms, a1, a2, min(a1, a2) / act_ms))
     figures = dict(re.findall(r"^(\w+) ([0-9.]+)$", out, re.M))
     if "share_of_peak" in figures:
         print("  lookaround %s GFLOP/s = %.0f %% of the FP32 peak an FMA loop reaches in its "

@@ -117,11 +117,13 @@ int main(int argc, char** argv) {
   nn::Tensor<float> pro(1, 3);
   pro << 0, 0, 1;
   auto state = m.zero_state(1);
+  // A glimpse takes ~0.15 ms: 200 to warm up, then the median of 2000 (0.3 s), so a burst of
+  // load on the shared machine moves it little.
   std::vector<double> act_ms;
-  for (int r = 0; r < 50 + 10 * repeats; ++r) {
+  for (int r = 0; r < 2200; ++r) {
     const auto t0 = Clock::now();
     m.step(view, pro, 1, state, c, {false, true, false});
-    act_ms.push_back(1e3 * bench::seconds_since(t0));
+    if (r >= 200) act_ms.push_back(1e3 * bench::seconds_since(t0));
   }
 
   const Macs macs = forward_macs();
