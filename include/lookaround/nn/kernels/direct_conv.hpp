@@ -11,6 +11,7 @@
 #include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/simd.hpp"
 #include "lookaround/nn/kernels/transpose.hpp"
+#include "lookaround/nn/kernels/with_constant.hpp"
 
 namespace lookaround::nn::kernels {
 
@@ -108,45 +109,15 @@ struct DirectConv {
   /// weights, plus `bias` (out_c_pad values) when not null; only output rows [y0, y1) when given.
   void run(const S* xp, const S* packed, const S* bias, S* out, int y0 = 0, int y1 = -1) const {
     if (y1 < 0) y1 = out_h;
-    switch (seg) {
-      case 1:
-        return run_segments<1>(xp, packed, bias, out, y0, y1);
-      case 2:
-        return run_segments<2>(xp, packed, bias, out, y0, y1);
-      case 3:
-        return run_segments<3>(xp, packed, bias, out, y0, y1);
-      case 4:
-        return run_segments<4>(xp, packed, bias, out, y0, y1);
-      case 5:
-        return run_segments<5>(xp, packed, bias, out, y0, y1);
-      case 6:
-        return run_segments<6>(xp, packed, bias, out, y0, y1);
-      case 7:
-        return run_segments<7>(xp, packed, bias, out, y0, y1);
-      default:
-        return run_segments<8>(xp, packed, bias, out, y0, y1);
-    }
+    with_constant<1, max_seg>(
+        seg, [&](auto r) { run_segments<decltype(r)::value>(xp, packed, bias, out, y0, y1); });
   }
 
   /// dwt (in_c*k*k x out_c_pad) += correlation of the padded image `xp` with the output
   /// gradient `dyt`, stored channels-last (out_h*out_w rows of out_c_pad values).
   void accumulate_weight_grad(const S* xp, const S* dyt, S* dwt) const {
-    switch (k) {
-      case 1:
-        return weight_grad<1>(xp, dyt, dwt);
-      case 2:
-        return weight_grad<2>(xp, dyt, dwt);
-      case 3:
-        return weight_grad<3>(xp, dyt, dwt);
-      case 4:
-        return weight_grad<4>(xp, dyt, dwt);
-      case 5:
-        return weight_grad<5>(xp, dyt, dwt);
-      case 6:
-        return weight_grad<6>(xp, dyt, dwt);
-      default:
-        return weight_grad<7>(xp, dyt, dwt);
-    }
+    with_constant<1, max_kernel>(
+        k, [&](auto kernel) { weight_grad<decltype(kernel)::value>(xp, dyt, dwt); });
   }
 
   /// Transposes a planar out_c x (out_h*out_w) gradient to channels-last rows of out_c_pad.

@@ -11,20 +11,9 @@
 
 #include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/simd.hpp"
+#include "lookaround/nn/kernels/with_constant.hpp"
 
 namespace lookaround::nn::kernels {
-
-/// Calls f(std::integral_constant<int, v>{}) with v = n clamped to [Lo, Hi]: a runtime size
-/// picks the kernel compiled for it (register blocks need their sizes at compile time).
-template <int Lo, int Hi, class F>
-void with_constant(int n, F&& f) {
-  if constexpr (Lo == Hi)
-    f(std::integral_constant<int, Lo>{});
-  else if (n <= Lo)
-    f(std::integral_constant<int, Lo>{});
-  else
-    with_constant<Lo + 1, Hi>(n, std::forward<F>(f));
-}
 
 /// One pass of a convolution written as taps: for outputs (a, b) with a < rows, b < cols,
 ///   out[o, row0 + a * out_step, col0 + b * out_step] =
