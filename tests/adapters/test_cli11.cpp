@@ -86,9 +86,25 @@ TEST_CASE("cli11: what the agent knows and ACT sees (published knownElev, actOn*
   CHECK(s.model.act_on_elevation);
 }
 
-TEST_CASE("cli11: --bf16 sets DECODE's precision, fp32 otherwise", "[cli11]") {
+TEST_CASE("cli11: --precision (or --bf16) sets DECODE's precision, the program's default else",
+          "[cli11]") {
   CHECK(parse("").model.precision == nn::Precision::fp32);
   CHECK(parse("--bf16").model.precision == nn::Precision::bf16);
+  CHECK(parse("--precision bf16").model.precision == nn::Precision::bf16);
+  CHECK(parse("--bf16 --precision bf16").model.precision == nn::Precision::bf16);
+  CHECK(error_of("--precision fp16").find("--precision must be fp32 or bf16") == 0);
+  CHECK(error_of("--bf16 --precision fp32").find("contradict") != std::string::npos);
+  // A program whose default is bf16 (lookaround_modelnet) can still be asked for fp32.
+  ExperimentSettings bf16_default;
+  bf16_default.model.precision = nn::Precision::bf16;
+  const auto with = [&](const std::string& line) {
+    CLI::App app("test", "test");
+    adapters::ExperimentFlags flags(app, bf16_default, quick_settings());
+    app.parse(line);
+    return flags.settings().model.precision;
+  };
+  CHECK(with("") == nn::Precision::bf16);
+  CHECK(with("--precision fp32") == nn::Precision::fp32);
 }
 
 TEST_CASE("cli11: the pole prior, a default of which gives way to an unknown elevation",
@@ -142,6 +158,22 @@ TEST_CASE("cli11: --budgets lists Fig. S4's budgets", "[cli11]") {
   CHECK_THROWS_WITH(budgets("--budgets 4,4"), "--budgets names T = 4 twice");
   CHECK_THROWS_WITH(budgets("--budgets 4,6 --glimpses 6"), Catch::Contains("drop --glimpses"));
   CHECK_THROWS_WITH(budgets("--budgets 4,6 --seeds 2"), Catch::Contains("do not combine"));
+}
+
+TEST_CASE("cli11: a program's default t_sup gives way to a smaller --glimpses", "[cli11]") {
+  ExperimentSettings full;
+  full.demo_start = 2;  // lookaround_modelnet's
+  const auto demo_start = [&](const std::string& line) {
+    CLI::App app("test", "test");
+    adapters::ExperimentFlags flags(app, full, quick_settings());
+    app.parse(line);
+    return flags.settings().demo_start;
+  };
+  CHECK(demo_start("") == 2);
+  CHECK(demo_start("--glimpses 2") == 1);
+  CHECK(demo_start("--glimpses 6") == 2);
+  CHECK(demo_start("--demo-start 0") == 0);
+  CHECK(parse("").demo_start == -1);  // unset stays unset: T - 1 when the stage starts
 }
 
 TEST_CASE("cli11: bad values name their flag", "[cli11]") {

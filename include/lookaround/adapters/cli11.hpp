@@ -162,7 +162,12 @@ class ExperimentFlags {
     if (s.model.pole_prior > 0 && !s.model.known_elevation)
       throw std::invalid_argument(
           "--pole-prior needs the absolute elevation: drop --unknown-elevation");
-    if (on("bf16")) s.model.precision = nn::Precision::bf16;
+    if (v("precision") != "fp32" && v("precision") != "bf16")
+      throw std::invalid_argument("--precision must be fp32 or bf16, got '" + v("precision") + "'");
+    if (on("bf16") && given("precision") && v("precision") != "bf16")
+      throw std::invalid_argument("--bf16 and --precision " + v("precision") + " contradict");
+    s.model.precision =
+        on("bf16") || v("precision") == "bf16" ? nn::Precision::bf16 : nn::Precision::fp32;
     t.progress = !on("quiet");
     s.sidekicks = !on("no-sidekicks");
     s.rnd_rewards = on("rnd-rewards") || s.rnd_rewards;
@@ -177,6 +182,8 @@ class ExperimentFlags {
         integer_in("reward-decay-every", v("reward-decay-every"), 1, 1000000);
     if (given("demo-start"))
       s.demo_start = integer_in("demo-start", v("demo-start"), 0, t.episode_length - 1, "T - 1");
+    else  // a program's default t_sup gives way to a smaller --glimpses
+      s.demo_start = std::min(s.demo_start, t.episode_length - 1);
     if (given("demo-drop-every"))
       s.demo_drop_every = integer_in("demo-drop-every", v("demo-drop-every"), 1, 1000000);
     s.transfer.run = !on("no-transfer") && s.transfer.run;
@@ -283,10 +290,11 @@ class ExperimentFlags {
            "subtracted from ACT's logit of every motion that ends on the top or bottom "
            "elevation, moving the policy away from the poles (the paper's Discussion; 0 = off, "
            "as published)");
-    flag("bf16",
-         "DECODE's up-convolutions multiply bf16-rounded operands with fp32 sums: about twice "
-         "as fast where the CPU has AVX512_BF16 (emulated, not faster, elsewhere); weights, "
-         "their gradients and checkpoints stay fp32");
+    option("precision", nn::to_string(f.model.precision),
+           "fp32, or bf16: DECODE's up-convolutions multiply bf16-rounded operands with fp32 "
+           "sums, about twice as fast where the CPU has AVX512_BF16 (emulated, not faster, "
+           "elsewhere); weights, their gradients and checkpoints stay fp32");
+    flag("bf16", "short for --precision bf16");
     flag("normalize-advantage", "divide advantages by their batch standard deviation");
     flag("sampled",
          "lookaround samples its motions at test time (default: greedy; published --greedy)");
@@ -308,10 +316,14 @@ class ExperimentFlags {
            "published --expert_rewards_decay)");
     option("demo-start", "",
            "lookaround+spl-demo: t_sup (steps the demonstration leads) in its first epoch, 0 to "
-           "T - 1 (default T - 1, published --T_sup)");
+           "T - 1 (default " +
+               (f.demo_start >= 0 ? std::to_string(f.demo_start) : "T - 1") +
+               ", published --T_sup T - 1)");
     option("demo-drop-every", "",
-           "lookaround+spl-demo: epochs per drop of t_sup by one (default: often enough to reach "
-           "0 within the run; published --hybrid_schedule)");
+           "lookaround+spl-demo: epochs per drop of t_sup by one (default " +
+               (f.demo_drop_every > 0 ? std::to_string(f.demo_drop_every)
+                                      : "often enough to reach 0 within the run") +
+               "; published --hybrid_schedule)");
     flag("own-baseline-models",
          "large-action, peek-saliency and horizon-sweep each train their own model with their "
          "motions instead of running on the rnd-actions model");
