@@ -7,12 +7,22 @@
 using namespace lookaround;
 
 int main(int argc, char** argv) {
-  // 8 phase-2 epochs (scenes: 5): on objects the policy's lead over random motion grows late;
-  // measured from the same one-view model and branch (seed 1), lookaround went 24.31 -> 22.95
-  // from 5 to 8 epochs while rnd-actions went 25.00 -> 24.60.
-  const examples::ExampleSizes full{1024, 64, 96, 10, 8, 8, 32};
+  // 32 epochs of rnd-actions and of lookaround, in bf16 (README): on objects the policy's lead
+  // over the heuristics grows with training (8 epochs: 0 to 6.6 %, 60: 8.8 to 13.1 %), and bf16
+  // DECODE pays for 32 within 30 minutes. rnd-actions trains as long, since the heuristics run
+  // on its model.
+  const examples::ExampleSizes full{1024, 64, 96, 10, 32, 32, 32};
   const examples::ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
+  defaults.model.precision = nn::Precision::bf16;
+  // Gentler sidekicks than published (README, Fig. S3 on objects): with the published bonus
+  // (0.0255) and t_sup = T - 1 both ended 0.7 above lookaround at 40 epochs (seed 1); with a
+  // third of the bonus halved every 15 epochs and t_sup = 2 dropping every 10, at 60 epochs,
+  // they ended -0.2 and +0.4 from it (two seeds). The schedules here are those scaled to 32.
+  defaults.reward_sidekick.scale = 0.0085;
+  defaults.reward_sidekick.decay_every = 8;
+  defaults.demo_start = 2;
+  defaults.demo_drop_every = 5;
   // The paper's reward sidekick on ModelNet keeps 6 views and suppresses a radius of 2 (SUN360:
   // 4 and 1, the defaults).
   defaults.reward_sidekick.keep = 6;

@@ -311,9 +311,8 @@ class ExperimentFlags {
            "lookaround+spl-reward: extra reward for visiting a view of score 1 (published "
            "--reward_scale_expert)");
     option("reward-decay-every", std::to_string(f.reward_sidekick.decay_every),
-           "lookaround+spl-reward: phase-2 epochs per halving of that reward (the paper halves "
-           "it every 100-500 of its ~1000 epochs, so the default never halves in a short run; "
-           "published --expert_rewards_decay)");
+           "lookaround+spl-reward: phase-2 epochs per halving of that reward (published "
+           "--expert_rewards_decay; the paper halves it every 100-500 of its ~1000 epochs)");
     option("demo-start", "",
            "lookaround+spl-demo: t_sup (steps the demonstration leads) in its first epoch, 0 to "
            "T - 1 (default " +
