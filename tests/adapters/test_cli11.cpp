@@ -15,10 +15,12 @@ ExperimentSettings quick_settings() {
   return q;
 }
 
-// The settings a command line gives (after the program name).
-ExperimentSettings parse(const std::string& line, int* seeds = nullptr) {
+// The settings a command line gives (after the program name) to a program whose defaults are
+// `full`.
+ExperimentSettings parse(const std::string& line, int* seeds = nullptr,
+                         const ExperimentSettings& full = {}) {
   CLI::App app("test", "test");
-  adapters::ExperimentFlags flags(app, ExperimentSettings{}, quick_settings());
+  adapters::ExperimentFlags flags(app, full, quick_settings());
   app.parse(line);
   if (seeds) *seeds = flags.seeds();
   return flags.settings();
@@ -98,10 +100,7 @@ TEST_CASE("cli11: --precision (or --bf16) sets DECODE's precision, the program's
   ExperimentSettings bf16_default;
   bf16_default.model.precision = nn::Precision::bf16;
   const auto with = [&](const std::string& line) {
-    CLI::App app("test", "test");
-    adapters::ExperimentFlags flags(app, bf16_default, quick_settings());
-    app.parse(line);
-    return flags.settings().model.precision;
+    return parse(line, nullptr, bf16_default).model.precision;
   };
   CHECK(with("") == nn::Precision::bf16);
   CHECK(with("--precision fp32") == nn::Precision::fp32);
@@ -164,10 +163,7 @@ TEST_CASE("cli11: a program's default t_sup gives way to a smaller --glimpses", 
   ExperimentSettings full;
   full.demo_start = 2;  // lookaround_modelnet's
   const auto demo_start = [&](const std::string& line) {
-    CLI::App app("test", "test");
-    adapters::ExperimentFlags flags(app, full, quick_settings());
-    app.parse(line);
-    return flags.settings().demo_start;
+    return parse(line, nullptr, full).demo_start;
   };
   CHECK(demo_start("") == 2);
   CHECK(demo_start("--glimpses 2") == 1);
