@@ -176,7 +176,6 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
         ExperimentSettings one = s;
         one.train.episode_length = T;
         one.eval_glimpses = std::max(s.eval_glimpses, longest);
-        if (s.demo_start > T - 1) one.demo_start = -1;
         one.out = s.out / ("T" + std::to_string(T));
         if (!runs.empty()) one.one_view_from = s.out / ("T" + std::to_string(budgets.front()));
         runs.emplace_back(T, run_one(one));

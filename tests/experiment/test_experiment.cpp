@@ -145,6 +145,10 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
   s.eval_glimpses = 5;
   experiment::Experiment<XG> ex(s);
   CHECK(ex.demonstration_schedule().episode_length == 3);
+  CHECK(ex.demo_start() == 2);  // unset: T - 1
+  auto longer = s;
+  longer.demo_start = 5;  // a t_sup chosen for a longer T (--budgets) supervises every step
+  CHECK(experiment::Experiment<XG>(longer).demo_start() == 2);
   const auto r = ex.run(data, test);
   CHECK_FALSE(ex.lookaround().options().act_on_time);
   CHECK(ex.lookaround().options().act_on_elevation);

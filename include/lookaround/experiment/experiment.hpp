@@ -262,8 +262,12 @@ class Experiment {
     d.initial_supervised_steps = start + branch_epochs_ / d.drop_every;
     return d;
   }
-  /// t_sup in lookaround+spl-demo's first epoch after the branch point.
-  int demo_start() const { return s_.demo_start < 0 ? s_.episode_length() - 1 : s_.demo_start; }
+  /// t_sup in lookaround+spl-demo's first epoch after the branch point: a start beyond T - 1
+  /// (one chosen for a longer T) supervises every step, as T - 1 does.
+  int demo_start() const {
+    const int last = s_.episode_length() - 1;
+    return s_.demo_start < 0 ? last : std::min(s_.demo_start, last);
+  }
 
   /// Fig. S3: validation error per epoch of every phase-2 method (convergence.png and .csv).
   void write_convergence() const {

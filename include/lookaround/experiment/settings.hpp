@@ -98,7 +98,8 @@ struct ExperimentSettings {
   bool own_baseline_models = false;
   sidekicks::RewardSidekickOptions reward_sidekick;
   sidekicks::DemonstrationOptions demonstration = default_demonstration();
-  /// t_sup in lookaround+spl-demo's first epoch of its own (-1: T - 1, the published start).
+  /// t_sup in lookaround+spl-demo's first epoch of its own (-1: T - 1, the published start;
+  /// above T - 1 counts as T - 1).
   int demo_start = -1;
   /// Epochs per drop of t_sup by one (0: spread so that t_sup reaches 0 within the run; the
   /// paper drops it every 50 of its ~1000 epochs, a schedule a few-epoch run cannot keep).
