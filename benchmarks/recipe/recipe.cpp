@@ -13,5 +13,6 @@ int main(int argc, char** argv) {
       "The sun360 experiment at 16 x 16 views (sun360_16 geometry) on procedural scenes, for\n"
       "comparing training recipes quickly.",
       full, quick, examples::ExperimentSettings{},
-      examples::procedural_scenes<sun360_16>("procedural scenes at 16 x 16"));
+      examples::procedural_scenes<sun360_16>("procedural scenes at 16 x 16"),
+      examples::scene_flags);
 }

@@ -44,11 +44,17 @@ struct ExampleSizes {
   int one_view_epochs, rnd_epochs, lookaround_epochs, batch;
 };
 
+/// Makes a run's data from its sizes (train, val, test), its seed and the parsed flags.
+template <ViewgridGeometry G>
+using MakeData = std::function<ExampleData<G>(std::size_t, std::size_t, std::size_t, std::uint64_t,
+                                              const adapters::ExperimentFlags&)>;
+
+/// `data_flags` (may be empty) declares the data's own flags, which make_data reads.
 template <ViewgridGeometry G>
 int run_example(int argc, char** argv, const std::string& name, const std::string& summary,
                 ExampleSizes full, ExampleSizes quick, ExperimentSettings defaults,
-                const std::function<ExampleData<G>(std::size_t, std::size_t, std::size_t,
-                                                   std::uint64_t)>& make_data) {
+                const MakeData<G>& make_data,
+                const std::function<void(adapters::ExperimentFlags&)>& data_flags = {}) {
   const std::string program = "lookaround_" + name;
 #ifdef LOOKAROUND_HAVE_MPI
   // Under mpirun -np K every rank runs this; one process without mpirun is a world of one.
@@ -78,6 +84,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   flags.option("train", "", "training viewgrids (procedural data)" + both(full.train, quick.train));
   flags.option("test", "", "test viewgrids" + both(full.test, quick.test));
   flags.option("threads", "2", "worker threads");
+  if (data_flags) data_flags(flags);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -107,7 +114,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       ExampleData<G> data;
       const double data_seconds = experiment::timed([&] {
         if (flags.value("data").empty()) {
-          data = make_data(train, z.val, test, t.seed);
+          data = make_data(train, z.val, test, t.seed, flags);
           return;
         }
         const fs::path file = flags.value("data");

@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
       "from every start view (the paper's ModelNet protocol), then the transfer tasks.\n"
       "Without --data it uses procedural objects.",
       full, quick, defaults,
-      [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed) {
+      [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed,
+         const adapters::ExperimentFlags&) {
         ObjectDatasetOptions seen;
         seen.train = train;
         seen.val = val;

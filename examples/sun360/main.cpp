@@ -19,5 +19,6 @@ int main(int argc, char** argv) {
       "Trains one-view, rnd-actions, lookaround and lookaround+spl on 360-degree scenes,\n"
       "evaluates every baseline from every start view, then the transfer tasks.\n"
       "Without --data it uses the library's procedural scenes.",
-      full, quick, defaults, examples::procedural_scenes<sun360>("procedural scenes"));
+      full, quick, defaults, examples::procedural_scenes<sun360>("procedural scenes"),
+      examples::scene_flags);
 }

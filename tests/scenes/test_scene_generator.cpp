@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <lookaround/scenes/scene_dataset.hpp>
+#include <lookaround/transfer/pose_estimation.hpp>
 #include <numeric>
 #include <vector>
 
@@ -153,4 +154,51 @@ TEST_CASE("scenes: poles are plain, neighbours alike, layouts not tied to an azi
   // One scene's views differ by about 100 levels (sea against sand); the average by far less.
   INFO("blue minus red spread over azimuths, averaged over scenes: " << spread);
   CHECK(spread < 20);
+}
+
+TEST_CASE("scenes: a sun glow tells the views of one row apart and leaves the rest", "[scenes]") {
+  // Lit from a known sun, without shapes, the sky is whiter towards the sun and the ground
+  // darker away from it.
+  Rng rng = derived_rng(4, 0);
+  SceneDescription s = describe_scene(5, rng);
+  s.shapes.clear();
+  const Image plain = render_panorama(s, 360, 180);
+  s.sun_glow = 0.5, s.sun_azimuth = 90, s.sun_elevation = 20;
+  const Image lit = render_panorama(s, 360, 180);
+  const auto red = [](const Image& im, int az, int el) {  // the pixel nearest (az, el)
+    return static_cast<int>(im.pixels[(static_cast<std::size_t>(90 - el) * 360 + az) * 3]);
+  };
+  CHECK(red(lit, 90, 20) > red(plain, 90, 20) + 40);
+  CHECK(red(lit, 90, 20) > red(lit, 270, 20) + 40);
+  CHECK(red(lit, 270, -30) < red(plain, 270, -30));
+  CHECK(red(lit, 90, -30) == red(plain, 90, -30));  // no darkening facing the sun
+
+  // add_sun_glow draws after describe_scene, so a glowing scene is the plain one, lit; rooms
+  // and strength 0 stay unlit, and a strength outside [0, 1] is refused.
+  Rng a = derived_rng(4, 1), b = derived_rng(4, 1);
+  SceneDescription unlit = describe_scene(2, a), glowing = describe_scene(2, b);
+  add_sun_glow(unlit, a, 0);
+  add_sun_glow(glowing, b, 0.5);
+  CHECK(unlit.sun_glow == 0);
+  CHECK(glowing.sun_glow == 0.5);
+  REQUIRE(glowing.shapes.size() == unlit.shapes.size());
+  CHECK(glowing.shapes.back().azimuth == unlit.shapes.back().azimuth);
+  Rng c = derived_rng(4, 2);
+  SceneDescription room = describe_scene(scene_category_count - 1, c);
+  add_sun_glow(room, c, 0.5);
+  CHECK(room.sun_glow == 0);
+  CHECK_THROWS_WITH(add_sun_glow(unlit, a, 1.5), Catch::Contains("strength 1.5"));
+
+  // The pose floor (the true viewgrid as its own reconstruction) errs only between views that
+  // look alike, such as plain sky: the glow makes them differ.
+  std::vector<int> cats;
+  for (int k = 0; k < 40; ++k) cats.push_back(k % scene_category_count);
+  SceneRenderOptions o;
+  const auto before = transfer::pose_floor<sun360>(generate_scene_viewgrids<sun360>(cats, 7, 0, o));
+  o.sun_glow = 0.5;
+  const auto after = transfer::pose_floor<sun360>(generate_scene_viewgrids<sun360>(cats, 7, 0, o));
+  INFO("pose floor, azimuth: " << before.azimuth_deg << " deg without, " << after.azimuth_deg
+                               << " with a glow of 0.5");
+  CHECK(before.azimuth_deg > 20);
+  CHECK(after.azimuth_deg < 0.3 * before.azimuth_deg);
 }

@@ -22,6 +22,7 @@ namespace lookaround {
 struct SceneRenderOptions {
   double fov_deg = 60.0;   ///< camera field of view (sun360: 60)
   int panorama_width = 0;  ///< 0: recommended_panorama_width<G>(fov_deg); height is width / 2
+  double sun_glow = 0;     ///< add_sun_glow's strength, [0, 1]; 0: the scenes as described
 };
 
 /// The viewgrids of scenes of the given categories: item k is drawn from
@@ -46,9 +47,11 @@ ViewgridBatch<G, std::uint8_t> generate_scene_viewgrids(const std::vector<int>& 
                [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
                  for (std::ptrdiff_t k = lo; k < hi; ++k) {
                    Rng rng = derived_rng(seed, stream + static_cast<std::uint64_t>(k));
-                   const Image pano =
-                       render_panorama(describe_scene(categories[static_cast<std::size_t>(k)], rng),
-                                       projector.panorama_width(), projector.panorama_height());
+                   SceneDescription scene =
+                       describe_scene(categories[static_cast<std::size_t>(k)], rng);
+                   add_sun_glow(scene, rng, options.sun_glow);
+                   const Image pano = render_panorama(scene, projector.panorama_width(),
+                                                      projector.panorama_height());
                    if constexpr (G::channels == 1)
                      projector.project(to_gray(pano), out, static_cast<std::size_t>(k));
                    else

@@ -54,6 +54,10 @@ struct SceneDescription {
   double hill_amplitude = 0, hill_phase = 0;  ///< horizon += amplitude sin(3 az + phase)
   std::vector<GroundBand> bands;
   std::vector<SceneShape> shapes;  ///< drawn in order
+  /// The sun's glow (0: none, as indoors): the sky whitens towards the sun, by up to `sun_glow`
+  /// of the way at the sun itself, and sky and ground darken away from it, so that views at one
+  /// elevation differ by their azimuth even where no shape stands.
+  double sun_glow = 0, sun_azimuth = 0, sun_elevation = 30;
 };
 
 /// Names of the procedural scene categories, index = category label.
@@ -282,6 +286,22 @@ inline SceneDescription describe_scene(int category, Rng& rng) {
   return s;
 }
 
+/// Lights `scene` with a sun glow of `strength` (SceneDescription::sun_glow) from a random
+/// azimuth and elevation drawn from `rng`, or the desert's own sun; rooms have none. It draws
+/// after describe_scene, so the scene is otherwise the one describe_scene drew.
+inline void add_sun_glow(SceneDescription& scene, Rng& rng, double strength) {
+  if (!(strength >= 0 && strength <= 1))
+    throw std::invalid_argument("add_sun_glow: strength " + std::to_string(strength) +
+                                " is not in [0, 1]");
+  if (strength == 0 || scene.category == scene_category_count - 1) return;
+  scene.sun_glow = strength;
+  scene.sun_azimuth = uniform(rng, 0, 360), scene.sun_elevation = uniform(rng, 10, 50);
+  if (scene.category == 4 && !scene.shapes.empty()) {  // the desert's sun is its first shape
+    const SceneShape& sun = scene.shapes.front();
+    scene.sun_azimuth = sun.azimuth, scene.sun_elevation = (sun.bottom + sun.top) / 2;
+  }
+}
+
 /// Renders `scene` as a width x height RGB equirectangular panorama (conventions in
 /// scenes/equirectangular.hpp: column 0 starts at azimuth 0, row 0 at the zenith).
 inline Image render_panorama(const SceneDescription& scene, int width, int height) {
@@ -298,6 +318,19 @@ inline Image render_panorama(const SceneDescription& scene, int width, int heigh
   // Background, one column at a time so that the horizon may undulate; a column equal to the
   // previous one (same horizon, same ground band) is copied rather than recomputed.
   std::vector<Rgb> column(static_cast<std::size_t>(height));
+  constexpr double rad = 3.14159265358979 / 180;
+  const double sun_sin = std::sin(scene.sun_elevation * rad),
+               sun_cos = std::cos(scene.sun_elevation * rad);
+  // The glow at (az, el): whitening by the angle to the sun, darkening by the azimuth away.
+  const auto lit = [&](Rgb c, double az, double el, bool sky) {
+    const double cos_az = std::cos((az - scene.sun_azimuth) * rad);
+    if (sky) {
+      const double near =
+          (1 + std::sin(el * rad) * sun_sin + std::cos(el * rad) * sun_cos * cos_az) / 2;
+      c = detail::mix(c, {255, 248, 230}, scene.sun_glow * near * near * near);
+    }
+    return detail::mix(c, {0, 0, 0}, scene.sun_glow * (sky ? 0.15 : 0.3) * (1 - cos_az) / 2);
+  };
   double last_hz = 1e9;
   const GroundBand* last_band = nullptr;
   for (int x = 0; x < width; ++x) {
@@ -308,18 +341,18 @@ inline Image render_panorama(const SceneDescription& scene, int width, int heigh
     const GroundBand* band = nullptr;
     for (const auto& b : scene.bands)
       if (std::fmod(std::fmod(az - b.start, 360.0) + 360.0, 360.0) < b.span) band = &b;
-    if (hz != last_hz || band != last_band) {
+    if (scene.sun_glow > 0 || hz != last_hz || band != last_band) {
       for (int y = 0; y < height; ++y) {
         const double el = elevation(y);
+        Rgb& c = column[static_cast<std::size_t>(y)];
         if (el >= hz) {
-          column[static_cast<std::size_t>(y)] =
-              detail::mix(scene.sky_horizon, scene.zenith, std::pow((el - hz) / (90 - hz), 0.6));
+          c = detail::mix(scene.sky_horizon, scene.zenith, std::pow((el - hz) / (90 - hz), 0.6));
         } else {
           const double t = (hz - el) / (hz + 90);
-          column[static_cast<std::size_t>(y)] =
-              band ? detail::mix(band->far, band->near, t)
+          c = band ? detail::mix(band->far, band->near, t)
                    : detail::mix(scene.ground_horizon, scene.nadir, t);
         }
+        if (scene.sun_glow > 0) c = lit(c, az, el, el >= hz);
       }
       last_hz = hz, last_band = band;
     }
