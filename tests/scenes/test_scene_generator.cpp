@@ -188,6 +188,8 @@ TEST_CASE("scenes: a sun glow tells the views of one row apart and leaves the re
   add_sun_glow(room, c, 0.5);
   CHECK(room.sun_glow == 0);
   CHECK_THROWS_WITH(add_sun_glow(unlit, a, 1.5), Catch::Contains("strength 1.5"));
+  glowing.sun_glow = std::nan("");  // set by hand: refused when drawn, not rendered as garbage
+  CHECK_THROWS_WITH(render_panorama(glowing, 64, 32), Catch::Contains("sun_glow nan"));
 
   // The pose floor (the true viewgrid as its own reconstruction) errs only between views that
   // look alike, such as plain sky: the glow makes them differ.

@@ -308,6 +308,9 @@ inline Image render_panorama(const SceneDescription& scene, int width, int heigh
   if (width < 8 || height < 4)
     throw std::invalid_argument("render_panorama: panorama of " + std::to_string(width) + " x " +
                                 std::to_string(height) + " is too small");
+  if (!(scene.sun_glow >= 0 && scene.sun_glow <= 1))
+    throw std::invalid_argument("render_panorama: sun_glow " + std::to_string(scene.sun_glow) +
+                                " is not in [0, 1]");
   Image img(width, height, 3);
   const double px_az = 360.0 / width, px_el = 180.0 / height;
   auto elevation = [&](int y) { return 90.0 - (y + 0.5) * px_el; };
