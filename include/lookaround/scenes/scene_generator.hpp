@@ -324,9 +324,9 @@ inline Image render_panorama(const SceneDescription& scene, int width, int heigh
   constexpr double rad = 3.14159265358979 / 180;
   const double sun_sin = std::sin(scene.sun_elevation * rad),
                sun_cos = std::cos(scene.sun_elevation * rad);
-  // The glow at (az, el): whitening by the angle to the sun, darkening by the azimuth away.
-  const auto lit = [&](Rgb c, double az, double el, bool sky) {
-    const double cos_az = std::cos((az - scene.sun_azimuth) * rad);
+  // The glow at elevation el of a column whose azimuth is cos_az from the sun's: whitening by
+  // the angle to the sun, darkening by the azimuth away.
+  const auto lit = [&](Rgb c, double cos_az, double el, bool sky) {
     if (sky) {
       const double near =
           (1 + std::sin(el * rad) * sun_sin + std::cos(el * rad) * sun_cos * cos_az) / 2;
@@ -345,6 +345,7 @@ inline Image render_panorama(const SceneDescription& scene, int width, int heigh
     for (const auto& b : scene.bands)
       if (std::fmod(std::fmod(az - b.start, 360.0) + 360.0, 360.0) < b.span) band = &b;
     if (scene.sun_glow > 0 || hz != last_hz || band != last_band) {
+      const double cos_az = std::cos((az - scene.sun_azimuth) * rad);
       for (int y = 0; y < height; ++y) {
         const double el = elevation(y);
         Rgb& c = column[static_cast<std::size_t>(y)];
@@ -355,7 +356,7 @@ inline Image render_panorama(const SceneDescription& scene, int width, int heigh
           c = band ? detail::mix(band->far, band->near, t)
                    : detail::mix(scene.ground_horizon, scene.nadir, t);
         }
-        if (scene.sun_glow > 0) c = lit(c, az, el, el >= hz);
+        if (scene.sun_glow > 0) c = lit(c, cos_az, el, el >= hz);
       }
       last_hz = hz, last_band = band;
     }
