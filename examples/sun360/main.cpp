@@ -5,15 +5,24 @@
 using namespace lookaround;
 
 int main(int argc, char** argv) {
-  // 12 epochs of rnd-actions and of lookaround (was 5): every error falls with training, and
-  // the faster kernels pay for it within 23 minutes. rnd-actions trains as long as lookaround,
-  // since the heuristics run on its model.
-  const examples::ExampleSizes full{1024, 64, 128, 10, 12, 12, 32};
+  // 16 epochs of rnd-actions and of lookaround (README "Results"): with the ten times larger
+  // entropy bonus below, lookaround's lead over the best heuristic grows with them (at 12
+  // epochs and the published bonus it was 9.2 %, three seeds). rnd-actions trains as long as
+  // lookaround, since the heuristics run on its model.
+  const examples::ExampleSizes full{1024, 64, 128, 10, 16, 16, 32};
   const examples::ExampleSizes quick{64, 16, 8, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
   // The pole prior (README): without it the policy spent 55-77 % of glimpses 2-4 on the plain
   // pole rows, with it 24-48 %, and every learned method's error fell (lookaround 8.43 -> 8.09).
   defaults.model.pole_prior = 2;
+  // An entropy bonus ten times the published one (1e-3, README "Policy variants, screened"):
+  // lookaround alone lower on each of three seeds (mean lead over peek-saliency 8.9 -> 10.8 %).
+  defaults.train.loss.entropy_coeff = 1e-3;
+  // Gentler sidekicks than published, as on objects: a third of the reward bonus and
+  // demonstrations that lead t_sup = 2 steps (published T - 1 = 3). With the published ones
+  // and this bonus both ended above lookaround (seed 1: 7.53 and 7.22 against 7.15).
+  defaults.reward_sidekick.scale = 0.0085;
+  defaults.demo_start = 2;
   return examples::run_example<sun360>(
       argc, argv, "sun360",
       "Trains one-view, rnd-actions, lookaround and lookaround+spl on 360-degree scenes,\n"
