@@ -5,10 +5,10 @@
 using namespace lookaround;
 
 int main(int argc, char** argv) {
-  // 16 epochs of rnd-actions and of lookaround (README "Results"): with the ten times larger
-  // entropy bonus below, lookaround's lead over the best heuristic grows with them (at 12
-  // epochs and the published bonus it was 9.2 %, three seeds). rnd-actions trains as long as
-  // lookaround, since the heuristics run on its model.
+  // 16 epochs of rnd-actions and of lookaround (README "Results"). Alone they did not widen
+  // lookaround's lead over the best heuristic (three seeds: 9.2 % at 12 epochs, 8.9 % at 16);
+  // with the entropy bonus below it is 10.8 %. rnd-actions trains as long as lookaround, since
+  // the heuristics run on its model.
   const examples::ExampleSizes full{1024, 64, 128, 10, 16, 16, 32};
   const examples::ExampleSizes quick{64, 16, 8, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
