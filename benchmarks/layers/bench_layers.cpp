@@ -7,6 +7,7 @@
 
 #include <algorithm>
 
+#include <lookaround/core/parallel.hpp>
 #include <lookaround/nn/avg_pool2d.hpp>
 #include <lookaround/nn/batch_norm1d.hpp>
 #include <lookaround/nn/conv2d.hpp>
@@ -155,6 +156,29 @@ void lstm_step(benchmark::State& state, int in, int hidden) {
                          benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// Forward alone at batch 1 (the deployed agent's act-only glimpse), layer by layer.
+template <class Layer>
+void forward_1(benchmark::State& state, const Layer& layer, Eigen::Index in) {
+  Rng rng(1);
+  const auto x = filled(1, in, rng);
+  nn::Tensor<float> y;
+  layer.forward(x, y);  // untimed, sizes y
+  for (auto _ : state) {
+    layer.forward(x, y);
+    benchmark::DoNotOptimize(y.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void conv_1(benchmark::State& state, int cin, int cout, int size) {
+  nn::Conv2d<float> layer(cin, cout, 5, 1, 2, size, size);
+  reset(layer);
+  forward_1(state, layer, layer.in_features());
+  const double macs = double(cout) * layer.out_height() * layer.out_width() * cin * 25;
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(2 * macs * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+}
+
 // The FP32 peak of the same threads (support/fp32_peak.hpp), the reference of each layer's
 // share of peak; its GFLOP/s counter is the peak, its time is meaningless.
 void fp32_peak(benchmark::State& state) {
@@ -205,11 +229,40 @@ void register_all() {
     add("decode.deconv3" + tag, [=](benchmark::State& s) { deconv_forward(s, 128, 96, 16, p); });
   }
   add("decode.lrelu3", [](benchmark::State& s) { leaky_relu(s, 0.8, 96 * 32 * 32); });
+  // SENSE forward at batch 1, in microseconds: most of an act-only glimpse.
+  const auto add_us = [](const std::string& name, auto fn) {
+    benchmark::RegisterBenchmark(name.c_str(), fn)->UseRealTime()->Unit(benchmark::kMicrosecond);
+  };
+  add_us("batch1.sense.conv1", [](benchmark::State& s) { conv_1(s, 3, 32, 32); });
+  add_us("batch1.sense.pool1", [](benchmark::State& s) {
+    forward_1(s, nn::MaxPool2d<float>(32, 3, 2, 32, 32), 32 * 32 * 32);
+  });
+  add_us("batch1.sense.conv2", [](benchmark::State& s) { conv_1(s, 32, 32, 15); });
+  add_us("batch1.sense.pool2", [](benchmark::State& s) {
+    forward_1(s, nn::AvgPool2d<float>(32, 3, 2, 15, 15), 32 * 15 * 15);
+  });
+  add_us("batch1.sense.conv3", [](benchmark::State& s) { conv_1(s, 32, 64, 7); });
+  add_us("batch1.sense.fc", [](benchmark::State& s) {
+    nn::Linear<float> layer(576, 256);
+    reset(layer);
+    forward_1(s, layer, 576);
+  });
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --threads=N (ours; default min(2, hardware threads)) is taken out before Google Benchmark
+  // reads the rest.
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--threads=", 0) == 0)
+      lookaround::set_thread_count(std::max(1, std::stoi(arg.substr(10))));
+    else
+      argv[kept++] = argv[i];
+  }
+  argc = kept;
   register_all();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

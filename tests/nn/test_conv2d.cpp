@@ -97,6 +97,12 @@ TEST_CASE("Conv2d gradients match finite differences", "[nn][conv2d][gradcheck]"
   SECTION("direct forward, lowered input gradient: 3 -> 16 channels") {
     check_conv_gradients({3, 3, 16, 5, 1, 2, 6, 11});
   }
+  // Few input channels and rows of at least two packets: the forward along rows (run_rows),
+  // with a partial last packet, a packet wholly past the row, and a partial channel block.
+  SECTION("direct forward along rows: 3 -> 10 channels, 21 wide; 1 -> 16, 16 wide") {
+    check_conv_gradients({2, 3, 10, 5, 1, 2, 4, 21});
+    check_conv_gradients({2, 1, 16, 3, 1, 1, 3, 16});
+  }
   SECTION("direct: 7x7 pad 3 and 2x2 pad 1") {
     check_conv_gradients({2, 16, 17, 7, 1, 3, 4, 5});
     check_conv_gradients({2, 17, 16, 2, 1, 1, 3, 4});

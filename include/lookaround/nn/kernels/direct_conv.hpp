@@ -42,9 +42,17 @@ struct DirectConv {
   static constexpr int block = lanes * vectors;
   static constexpr int max_seg = 8;  // outputs of a row per register block
   static constexpr int max_kernel = 7;
+  // The forward along rows (run_rows): row_vectors packets of one channel's row times
+  // row_channels channels in registers.
+  static constexpr int row_vectors = 2;
+  static constexpr int row_channels = 8;
+  static constexpr int row_span = row_vectors * lanes;
 
   int in_c = 0, out_c = 0, k = 1, pad = 0, h = 0, w = 0;
   int out_h = 0, out_w = 0, seg = 1, wide_w = 0, hp = 0, wp = 0, out_c_pad = 0;
+  /// Whether the forward keeps outputs along a row in the registers (few input channels and
+  /// rows of at least row_span outputs) rather than a block of output channels.
+  bool along_rows = false;
 
   /// Whether these kernels handle the convolution (stride 1, padding below the kernel, channel
   /// counts that fill most of a register block); otherwise the caller lowers to GEMMs.
@@ -66,6 +74,8 @@ struct DirectConv {
     const int segments = (out_w + max_seg - 1) / max_seg;
     seg = (out_w + segments - 1) / segments;
     wide_w = segments * seg;
+    along_rows = in_c * 2 < block && out_w >= row_span;
+    if (along_rows) wide_w = (out_w + row_span - 1) / row_span * row_span;
     hp = out_h + k - 1;
     wp = wide_w + k - 1;
     out_c_pad = (out_c + block - 1) / block * block;
@@ -109,6 +119,7 @@ struct DirectConv {
   /// weights, plus `bias` (out_c_pad values) when not null; only output rows [y0, y1) when given.
   void run(const S* xp, const S* packed, const S* bias, S* out, int y0 = 0, int y1 = -1) const {
     if (y1 < 0) y1 = out_h;
+    if (along_rows) return run_rows(xp, packed, bias, out, y0, y1);
     with_constant<1, max_seg>(
         seg, [&](auto r) { run_segments<decltype(r)::value>(xp, packed, bias, out, y0, y1); });
   }
@@ -129,6 +140,49 @@ struct DirectConv {
   }
 
  private:
+  // SENSE's first layer (1 or 3 input channels: 25 or 75 multiply-adds per output) spent a
+  // third of its time in run_segments' epilogue, which scatters a channels-by-outputs tile
+  // one value at a time; here every store is a whole packet of one channel's row.
+  void run_rows(const S* xp, const S* packed, const S* bias, S* out, int y0, int y1) const {
+    const Eigen::Index area = Eigen::Index{out_h} * out_w;
+    for (int cb = 0; cb < out_c; cb += row_channels)
+      for (int y = y0; y < y1; ++y)
+        for (int x0 = 0; x0 < wide_w; x0 += row_span) {
+          Packet acc[row_channels][row_vectors];
+          for (int o = 0; o < row_channels; ++o) {
+            const Packet b = bias ? V::broadcast(bias[cb + o]) : V::zero();
+            for (int j = 0; j < row_vectors; ++j) acc[o][j] = b;
+          }
+          const S* wr = packed + cb;
+          for (int c = 0; c < in_c; ++c) {
+            const S* xr = xp + c * plane() + Eigen::Index{y} * wp + x0;
+            for (int ki = 0; ki < k; ++ki, xr += wp)
+              for (int kj = 0; kj < k; ++kj, wr += out_c_pad) {
+                Packet xv[row_vectors];
+                for (int j = 0; j < row_vectors; ++j) xv[j] = V::load(xr + kj + j * lanes);
+                for (int o = 0; o < row_channels; ++o) {
+                  const Packet wb = V::broadcast(wr[o]);
+                  for (int j = 0; j < row_vectors; ++j) acc[o][j] = V::fmadd(wb, xv[j], acc[o][j]);
+                }
+              }
+          }
+          const int channels = std::min(row_channels, out_c - cb);
+          for (int o = 0; o < channels; ++o) {
+            S* row = out + (cb + o) * area + Eigen::Index{y} * out_w + x0;
+            for (int j = 0; j < row_vectors; ++j) {
+              const int valid = std::min(lanes, out_w - x0 - j * lanes);
+              if (valid == lanes) {
+                V::store(row + j * lanes, acc[o][j]);
+              } else if (valid > 0) {
+                alignas(64) S part[lanes];
+                V::store(part, acc[o][j]);
+                std::copy(part, part + valid, row + j * lanes);
+              }
+            }
+          }
+        }
+  }
+
   template <int R>
   void run_segments(const S* xp, const S* packed, const S* bias, S* out, int y0, int y1) const {
     const Eigen::Index area = Eigen::Index{out_h} * out_w;
