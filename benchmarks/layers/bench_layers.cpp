@@ -6,6 +6,8 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cstdio>
 
 #include <lookaround/core/parallel.hpp>
 #include <lookaround/nn/avg_pool2d.hpp>
@@ -257,10 +259,19 @@ int main(int argc, char** argv) {
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg.rfind("--threads=", 0) == 0)
-      lookaround::set_thread_count(std::max(1, std::stoi(arg.substr(10))));
-    else
+    if (arg.rfind("--threads=", 0) != 0) {
       argv[kept++] = argv[i];
+      continue;
+    }
+    const std::string value = arg.substr(10);
+    int threads = 0;
+    const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), threads);
+    if (error != std::errc() || end != value.data() + value.size() || threads < 1) {
+      std::fprintf(stderr, "bench_layers: --threads wants a positive integer, got '%s'\n",
+                   value.c_str());
+      return 1;
+    }
+    lookaround::set_thread_count(threads);
   }
   argc = kept;
   register_all();
