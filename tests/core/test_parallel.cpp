@@ -36,14 +36,16 @@ TEST_CASE("parallel_for propagates exceptions and runs nested calls serially", "
                                  if (lo > 0) throw std::runtime_error("boom");
                                }),
                   std::runtime_error);
-  std::atomic<int> total{0};
+  std::atomic<int> total{0}, inner_chunks_not_zero{0};
   parallel_for(0, 4, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
     parallel_for(lo, hi, [&](std::ptrdiff_t a, std::ptrdiff_t b, int k) {
-      CHECK(k == 0);
+      // Counted, not CHECKed: Catch's assertions are not thread-safe (ThreadSanitizer says so).
+      if (k != 0) ++inner_chunks_not_zero;
       total += static_cast<int>(b - a);
     });
   });
   CHECK(total == 4);
+  CHECK(inner_chunks_not_zero == 0);
 }
 
 TEST_CASE("portable random draws are in range and seeded", "[random]") {
@@ -79,4 +81,25 @@ TEST_CASE("parallel_for: jobs back to back and after the workers have gone to sl
     parallel_for(0, 10, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) { total += hi - lo; });
   }
   CHECK(total == 2000);
+}
+
+TEST_CASE("parallel_for: the caller waits for a slow worker, with one to three workers",
+          "[parallel]") {
+  // A chunk longer than the spin time sends the caller to sleep until the last worker wakes it;
+  // alternating slow chunks and pauses send some workers to sleep and leave others spinning.
+  for (int threads : {2, 3, 4}) {
+    set_thread_count(threads);
+    std::vector<int> seen(static_cast<std::size_t>(threads), 0);
+    for (int round = 0; round < 40; ++round) {
+      if (round % 7 == 3) std::this_thread::sleep_for(std::chrono::microseconds(300));
+      parallel_for(0, threads, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int k) {
+        if (k == (round % threads) && round % 2 == 0)
+          std::this_thread::sleep_for(std::chrono::microseconds(500));
+        for (std::ptrdiff_t i = lo; i < hi; ++i) ++seen[static_cast<std::size_t>(i)];
+      });
+      // Every chunk finished before parallel_for returned.
+      for (int v : seen) REQUIRE(v == round + 1);
+    }
+  }
+  set_thread_count(2);
 }

@@ -38,14 +38,17 @@ class WorkerPool {
   // Runs job(chunk) for chunk = 0 .. size()-1, chunk 0 on the calling thread.
   void run(const std::function<void(int)>& job) {
     std::unique_lock lock(job_mutex_);  // one job at a time; nested calls run serially
-    {
+    job_.store(&job, std::memory_order_relaxed);
+    error_ = nullptr;
+    pending_.store(size() - 1, std::memory_order_relaxed);
+    // Published without the mutex (a spinning worker sees it within ~0.1 us); only sleepers
+    // need the condition variable. seq_cst pairs this increment and the load of sleepers_ with
+    // a sleeper's increment of sleepers_ and its load of generation_: one of them sees the other.
+    generation_.fetch_add(1, std::memory_order_seq_cst);
+    if (sleepers_.load(std::memory_order_seq_cst) > 0) {
       std::lock_guard g(m_);
-      job_ = &job;
-      pending_.store(size() - 1, std::memory_order_relaxed);
-      error_ = nullptr;
-      generation_.fetch_add(1, std::memory_order_release);
+      cv_.notify_all();
     }
-    cv_.notify_all();
     std::exception_ptr mine;
     try {
       job(0);
@@ -53,9 +56,13 @@ class WorkerPool {
       mine = std::current_exception();
     }
     spin_until([this] { return pending_.load(std::memory_order_acquire) == 0; });
-    std::unique_lock g(m_);
-    done_.wait(g, [this] { return pending_.load(std::memory_order_relaxed) == 0; });
-    job_ = nullptr;
+    if (pending_.load(std::memory_order_seq_cst) != 0) {
+      std::unique_lock g(m_);
+      caller_waiting_.store(true, std::memory_order_seq_cst);
+      done_.wait(g, [this] { return pending_.load(std::memory_order_seq_cst) == 0; });
+      caller_waiting_.store(false, std::memory_order_relaxed);
+    }
+    job_.store(nullptr, std::memory_order_relaxed);
     if (mine) std::rethrow_exception(mine);
     if (error_) std::rethrow_exception(error_);
   }
@@ -80,30 +87,33 @@ class WorkerPool {
   }
 
   void loop(int chunk, unsigned long seen) {
+    const auto changed = [&] {
+      return generation_.load(std::memory_order_seq_cst) != seen ||
+             stopping_.load(std::memory_order_relaxed);
+    };
     for (;;) {
-      const std::function<void(int)>* job;
-      spin_until([&] {
-        return generation_.load(std::memory_order_acquire) != seen ||
-               stopping_.load(std::memory_order_relaxed);
-      });
-      {
+      spin_until(changed);
+      if (!changed()) {
         std::unique_lock g(m_);
-        cv_.wait(g, [&] {
-          return stopping_.load(std::memory_order_relaxed) ||
-                 generation_.load(std::memory_order_relaxed) != seen;
-        });
-        if (stopping_.load(std::memory_order_relaxed)) return;
-        seen = generation_.load(std::memory_order_relaxed);
-        job = job_;
+        sleepers_.fetch_add(1, std::memory_order_seq_cst);
+        cv_.wait(g, changed);
+        sleepers_.fetch_sub(1, std::memory_order_relaxed);
       }
+      if (stopping_.load(std::memory_order_relaxed)) return;
+      seen = generation_.load(std::memory_order_acquire);
+      const std::function<void(int)>* job = job_.load(std::memory_order_relaxed);
       try {
         (*job)(chunk);
       } catch (...) {
         std::lock_guard g(m_);
         if (!error_) error_ = std::current_exception();
       }
-      std::lock_guard g(m_);
-      if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) done_.notify_one();
+      // The last worker wakes the caller only if it went to sleep (the same pairing as above).
+      if (pending_.fetch_sub(1, std::memory_order_seq_cst) == 1 &&
+          caller_waiting_.load(std::memory_order_seq_cst)) {
+        std::lock_guard g(m_);
+        done_.notify_one();
+      }
     }
   }
   void stop() {
@@ -121,10 +131,11 @@ class WorkerPool {
   std::vector<std::thread> workers_;
   std::mutex m_, job_mutex_;
   std::condition_variable cv_, done_;
-  const std::function<void(int)>* job_ = nullptr;
-  // Written under m_ (so sleepers never miss a change), read without it while spinning.
+  std::atomic<const std::function<void(int)>*> job_{nullptr};
   std::atomic<int> pending_{0};
   std::atomic<unsigned long> generation_{0};
+  std::atomic<int> sleepers_{0};             // workers waiting on cv_
+  std::atomic<bool> caller_waiting_{false};  // run() waiting on done_
   std::atomic<bool> stopping_{false};
   std::exception_ptr error_;
 };
