@@ -157,12 +157,15 @@ struct TapShape {
             const S* base = xp + c0 * plane() + Eigen::Index{a} * step * wp + x0 * step;
             for (int c = c0; c < c1; ++c, base += plane())
               for (int t = 0; t < taps; ++t, wr += out_c_pad) {
+                // The R broadcasts first, then one weight packet at a time: with both weight
+                // packets live across the R broadcasts, GCC 12 kept the second on the stack
+                // and reloaded it for every multiply-add (forward 1.3x slower).
                 const S* xr = base + offsets[t];
-                Packet wv[vectors];
-                for (int v = 0; v < vectors; ++v) wv[v] = V::load(wr + v * lanes);
-                for (int r = 0; r < R; ++r) {
-                  const Packet xb = V::broadcast(xr[r * step]);
-                  for (int v = 0; v < vectors; ++v) acc[r][v] = V::fmadd(wv[v], xb, acc[r][v]);
+                Packet xb[R];
+                for (int r = 0; r < R; ++r) xb[r] = V::broadcast(xr[r * step]);
+                for (int v = 0; v < vectors; ++v) {
+                  const Packet wv = V::load(wr + v * lanes);
+                  for (int r = 0; r < R; ++r) acc[r][v] = V::fmadd(wv, xb[r], acc[r][v]);
                 }
               }
             S* dst = c1 < in_c ? sums : tile;
