@@ -97,6 +97,23 @@ struct TapShape {
     run_segments<1, 0>(p, xp, packed, bias, out, slope);  // other strides: one output at a time
   }
 
+  /// Stores a finished register tile, R outputs along a row times `channels` output channels
+  /// (tile[r * block + o]), at at[o * out_plane + r * out_step], each v as v > 0 ? v : slope * v.
+  /// Whole tiles at out steps 1 and 2 (every pass of DECODE) take a loop whose offsets are
+  /// constants: with them at run time GCC 12 kept each one in a vector register and moved it
+  /// back for every store, which cost more than the stores.
+  template <int R>
+  static void store_tile(const S* tile, int valid, int channels, int out_step,
+                         Eigen::Index out_plane, S* at, S slope) {
+    if (valid == R && out_step == 2) return store_whole<R, 2>(tile, channels, out_plane, at, slope);
+    if (valid == R && out_step == 1) return store_whole<R, 1>(tile, channels, out_plane, at, slope);
+    for (int o = 0; o < channels; ++o)
+      for (int r = 0; r < valid; ++r) {
+        const S v = tile[r * block + o];
+        at[o * out_plane + r * out_step] = v > S(0) ? v : v * slope;
+      }
+  }
+
   /// dwt[(c * k*k + tap), o] += sum over the n samples and outputs (a, b) of
   ///   xp_j[c, a * step + ki, b * step + kj] * dyt_j[(a * cols + b), o]
   /// for the k x k taps (ki, kj), the input channels c in [c_lo, c_hi) and the output channels o
@@ -172,18 +189,19 @@ struct TapShape {
             for (int r = 0; r < R; ++r)
               for (int v = 0; v < vectors; ++v) V::store(dst + r * block + v * lanes, acc[r][v]);
             if (c1 < in_c) continue;
-            const int valid = std::min(seg, p.cols - x0);
-            const int channels = std::min(block, out_c - cb);
             const Eigen::Index first =
                 Eigen::Index{p.row0 + a * p.out_step} * out_w + p.col0 + x0 * p.out_step;
-            for (int o = 0; o < channels; ++o) {
-              S* row = out + (cb + o) * out_plane + first;
-              for (int r = 0; r < valid; ++r) {
-                const S v = tile[r * block + o];
-                row[r * p.out_step] = v > S(0) ? v : v * slope;
-              }
-            }
+            store_tile<R>(tile, std::min(seg, p.cols - x0), std::min(block, out_c - cb), p.out_step,
+                          out_plane, out + cb * out_plane + first, slope);
           }
+      }
+  }
+  template <int R, int OutStep>
+  static void store_whole(const S* tile, int channels, Eigen::Index out_plane, S* at, S slope) {
+    for (int o = 0; o < channels; ++o, at += out_plane)
+      for (int r = 0; r < R; ++r) {
+        const S v = tile[r * block + o];
+        at[r * OutStep] = v > S(0) ? v : v * slope;
       }
   }
   // The packed weights of one chunk of input channels (one register block of outputs).

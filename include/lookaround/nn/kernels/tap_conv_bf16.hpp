@@ -118,17 +118,11 @@ class TapShapeBf16 {
               for (int v = 0; v < vectors; ++v)
                 _mm512_storeu_ps(dst + r * block + v * lanes, acc[r][v]);
             if (q1 < n_pairs) continue;
-            const int valid = std::min(seg, p.cols - x0);
-            const int channels = std::min(block, s_.out_c - cb);
             const Eigen::Index first =
                 Eigen::Index{p.row0 + a * p.out_step} * s_.out_w + p.col0 + x0 * p.out_step;
-            for (int o = 0; o < channels; ++o) {
-              float* row = out + (cb + o) * out_plane + first;
-              for (int r = 0; r < valid; ++r) {
-                const float v = tile[r * block + o];
-                row[r * p.out_step] = v > 0.0f ? v : v * slope;
-              }
-            }
+            TapShape<float>::store_tile<R>(tile, std::min(seg, p.cols - x0),
+                                           std::min(block, s_.out_c - cb), p.out_step, out_plane,
+                                           out + cb * out_plane + first, slope);
           }
       }
   }
