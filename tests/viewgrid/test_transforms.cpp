@@ -26,6 +26,26 @@ TEST_CASE("channel mean and preprocessing of known pixels", "[transforms]") {
   CHECK(back.storage() == b.storage());
 }
 
+TEST_CASE("preprocess_into selects and preprocesses into a reused buffer, as preprocess does",
+          "[transforms]") {
+  ViewgridBatch<Grid, std::uint8_t> b(5);
+  std::uint8_t* p = b.data();
+  for (std::size_t i = 0; i < b.size() * Grid::grid_size; ++i)
+    p[i] = static_cast<std::uint8_t>((i * 37 + i / 7) % 256);
+  const std::array<double, 2> mean{101.3, 17.9};
+  const std::vector<std::size_t> items{4, 1, 1};
+  ViewgridBatch<Grid, float> out(7, 5.0f);  // larger than needed: shrinks to 3
+  preprocess_into(b, items, mean, out);
+  const auto expected = preprocess<float>(b.select(items), mean);
+  REQUIRE(out.size() == 3);
+  CHECK(out.storage() == expected.storage());  // bit for bit
+  // Reused for a batch of another size and other items.
+  preprocess_into(b, std::vector<std::size_t>{0, 2, 3, 4}, mean, out);
+  CHECK(out.size() == 4);
+  CHECK(out.storage() == preprocess<float>(b.select({0, 2, 3, 4}), mean).storage());
+  CHECK_THROWS_AS(preprocess_into(b, std::vector<std::size_t>{5}, mean, out), std::out_of_range);
+}
+
 TEST_CASE("roll by the start azimuth puts the first glimpse at azimuth 0", "[transforms]") {
   ViewgridBatch<Grid, float> b(1);
   for (int e = 0; e < 2; ++e)

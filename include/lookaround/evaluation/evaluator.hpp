@@ -94,10 +94,11 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   const std::size_t stride = options.batch_size * row;
   PieceBuffer<double> buffer(comm, batches, stride);
   std::size_t index = 0;
+  ViewgridBatch<G, S> batch;  // one buffer for every batch
   work.for_each_batch(options.batch_size, [&](const rollout::WorkBatch& b) {
     const std::size_t c = index++;
     if (!buffer.owns(c)) return;
-    const auto batch = preprocess<S>(viewgrids.select(b.items), mean);
+    preprocess_into(viewgrids, b.items, mean, batch);
     Env env(batch);
     Rng own = comm ? derived_rng(options.seed, c) : Rng(0);
     Rng& draws = comm ? own : rng;

@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "lookaround/viewgrid/viewgrid_batch.hpp"
 
@@ -41,6 +43,35 @@ ViewgridBatch<G, Scalar> preprocess(const ViewgridBatch<G, std::uint8_t>& batch,
         *dst++ = static_cast<Scalar>((static_cast<double>(*src++) - m) / 255.0);
     }
   return out;
+}
+
+/// The same for the viewgrids of `batch` at `items`, written into `out` (resized to
+/// items.size()), so that a caller going through a split batch by batch reuses one buffer:
+/// a fresh 25 MB buffer per batch of 64 sun360 viewgrids cost the evaluator a quarter of its
+/// time in page faults. Values are preprocess's bit for bit (a table of its 256 results).
+template <class Scalar, ViewgridGeometry G>
+void preprocess_into(const ViewgridBatch<G, std::uint8_t>& batch,
+                     const std::vector<std::size_t>& items,
+                     const std::array<double, G::channels>& mean, ViewgridBatch<G, Scalar>& out) {
+  for (std::size_t item : items)
+    if (item >= batch.size())
+      throw std::out_of_range("preprocess_into: item " + std::to_string(item) + " of " +
+                              std::to_string(batch.size()));
+  std::array<std::array<Scalar, 256>, G::channels> table;
+  for (int c = 0; c < G::channels; ++c)
+    for (int v = 0; v < 256; ++v)
+      table[static_cast<std::size_t>(c)][static_cast<std::size_t>(v)] =
+          static_cast<Scalar>((static_cast<double>(v) - mean[static_cast<std::size_t>(c)]) / 255.0);
+  out.resize(items.size());
+  Scalar* dst = out.data();
+  for (std::size_t item : items) {
+    const std::uint8_t* src = batch.data() + item * G::grid_size;
+    for (int i = 0; i < G::views; ++i)
+      for (int c = 0; c < G::channels; ++c) {
+        const auto& t = table[static_cast<std::size_t>(c)];
+        for (int k = 0; k < G::pixels; ++k) *dst++ = t[*src++];
+      }
+  }
 }
 
 /// The inverse of preprocess, clamped and rounded to uint8 (for pictures).

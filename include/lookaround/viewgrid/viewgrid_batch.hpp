@@ -42,6 +42,12 @@ class ViewgridBatch {
 
   std::size_t size() const { return count_; }
   bool empty() const { return count_ == 0; }
+  /// Holds `count` viewgrids: new ones zero, kept ones unchanged, the storage kept when it
+  /// shrinks (so a buffer reused for batches of one size allocates once).
+  void resize(std::size_t count) {
+    data_.resize(count * G::grid_size);
+    count_ = count;
+  }
   Scalar* data() { return data_.data(); }
   const Scalar* data() const { return data_.data(); }
   const std::vector<Scalar>& storage() const { return data_; }
