@@ -217,6 +217,30 @@ TEST_CASE("Conv2d direct kernels: bit-identical for any thread count, frozen wei
   CHECK((layer.bias().grad - 2 * one.db).cwiseAbs().maxCoeff() < 1e-4);
 }
 
+TEST_CASE("Conv2d direct forward at batches of 1 to 3: bit for bit the same rows of a large batch",
+          "[nn][conv2d]") {
+  // Small batches split over the threads by output-channel blocks (64 and 40 channels: two
+  // blocks, the second of 40 half padding) or by rows (32 channels: one block), unlike a large
+  // batch; every output must still be the one the large batch computes on one thread.
+  for (int out_c : {64, 40, 32}) {
+    Rng rng(static_cast<std::uint64_t>(out_c));
+    nn::Conv2d<float> layer(32, out_c, 5, 1, 2, 7, 7, "c");
+    layer.reset_parameters(nn::Init::pytorch, rng);
+    layer.bias().value.setRandom();
+    nn::Tensor<float> x(11, layer.in_features()), all, part;
+    for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = static_cast<float>(normal01(rng));
+    const int saved = thread_count();
+    set_thread_count(1);
+    layer.forward(x, all);
+    set_thread_count(2);
+    for (Eigen::Index batch : {1, 2, 3}) {
+      layer.forward(x.middleRows(4, batch), part);
+      CHECK(part == all.middleRows(4, batch));
+    }
+    set_thread_count(saved);
+  }
+}
+
 TEST_CASE("Conv2d rejects bad shapes with clear errors", "[nn][conv2d]") {
   nn::Conv2d<float> layer(3, 8, 5, 1, 2, 32, 32, "sense.conv1");
   nn::Tensor<float> y;

@@ -103,6 +103,18 @@ struct DirectConv {
       for (Eigen::Index t = 0; t < taps(); ++t)
         std::fill(packed + t * out_c_pad + out_c, packed + (t + 1) * out_c_pad, S(0));
   }
+  /// The same for the output channels [c_lo, c_hi) alone (a whole number of register blocks,
+  /// c_hi clipped to out_c), into their columns of a full-size `packed`.
+  void pack_weight_block(const S* weight, int c_lo, int c_hi, S* packed) const {
+    const int real_hi = std::min(c_hi, out_c);
+    if (real_hi > c_lo)
+      transpose(weight + Eigen::Index{c_lo} * taps(), real_hi - c_lo, taps(), taps(), packed + c_lo,
+                out_c_pad);
+    if (c_hi > real_hi)
+      for (Eigen::Index t = 0; t < taps(); ++t)
+        std::fill(packed + t * out_c_pad + std::max(real_hi, c_lo), packed + t * out_c_pad + c_hi,
+                  S(0));
+  }
   /// Packs a Conv2d weight (in_c, out_c*k*k) seen from its input gradient: this convolution
   /// (in = the layer's output channels) uses it transposed and flipped in both directions.
   void pack_flipped(const S* weight, S* packed) const {
@@ -116,13 +128,19 @@ struct DirectConv {
   }
 
   /// out (out_c x out_h x out_w, planar) = convolution of the padded image `xp` with the packed
-  /// weights, plus `bias` (out_c_pad values) when not null; only output rows [y0, y1) when given.
-  void run(const S* xp, const S* packed, const S* bias, S* out, int y0 = 0, int y1 = -1) const {
+  /// weights, plus `bias` (out_c_pad values) when not null; only output rows [y0, y1) when given,
+  /// and (not along rows) only the register blocks of output channels [c_lo, c_hi).
+  void run(const S* xp, const S* packed, const S* bias, S* out, int y0 = 0, int y1 = -1,
+           int c_lo = 0, int c_hi = -1) const {
     if (y1 < 0) y1 = out_h;
+    if (c_hi < 0) c_hi = out_c_pad;
     if (along_rows) return run_rows(xp, packed, bias, out, y0, y1);
-    with_constant<1, max_seg>(
-        seg, [&](auto r) { run_segments<decltype(r)::value>(xp, packed, bias, out, y0, y1); });
+    with_constant<1, max_seg>(seg, [&](auto r) {
+      run_segments<decltype(r)::value>(xp, packed, bias, out, y0, y1, c_lo, c_hi);
+    });
   }
+  /// Register blocks of output channels (the forward's unit of work along channels).
+  int channel_blocks() const { return out_c_pad / block; }
 
   /// dwt (in_c*k*k x out_c_pad) += correlation of the padded image `xp` with the output
   /// gradient `dyt`, stored channels-last (out_h*out_w rows of out_c_pad values).
@@ -184,10 +202,11 @@ struct DirectConv {
   }
 
   template <int R>
-  void run_segments(const S* xp, const S* packed, const S* bias, S* out, int y0, int y1) const {
+  void run_segments(const S* xp, const S* packed, const S* bias, S* out, int y0, int y1, int c_lo,
+                    int c_hi) const {
     const Eigen::Index area = Eigen::Index{out_h} * out_w;
     alignas(64) S tile[R * block];
-    for (int cb = 0; cb < out_c_pad; cb += block)
+    for (int cb = c_lo; cb < c_hi; cb += block)
       for (int y = y0; y < y1; ++y)
         for (int x0 = 0; x0 < wide_w; x0 += R) {
           Packet acc[R][vectors];
@@ -278,6 +297,9 @@ struct DirectConvLayer {
     const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
     const Eigen::Index out_stride = Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
     const int threads = thread_count(), out_h = forward.out_h;
+    if (batch < 2 * threads && threads > 1 && !forward.along_rows &&
+        forward.channel_blocks() >= threads)
+      return run_by_channel_blocks(weight, bias, x, batch, y);
     // Too few samples to share (the act path's batch of 1): their rows are split instead.
     const int parts = batch >= 2 * threads
                           ? 1
@@ -358,6 +380,36 @@ struct DirectConvLayer {
   }
 
  private:
+  // Too few samples to share, and enough output channels (SENSE's last convolution, 64 of
+  // them, at the act path's batch of 1): each thread takes a contiguous run of (channel block,
+  // sample) items and packs only its blocks' weights. Split by rows instead, 7 rows went 4 / 3
+  // and each thread packed every weight.
+  void run_by_channel_blocks(const S* weight, const S* bias, const S* x, Eigen::Index batch,
+                             S* y) const {
+    const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
+    const Eigen::Index out_stride = Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
+    constexpr int block = DirectConv<S>::block;
+    const Eigen::Index items = batch * forward.channel_blocks();
+    parallel_for(0, items, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
+      S* padded_bias = scratch<buffer::PaddedBias, S>(forward.out_c_pad);
+      std::fill(padded_bias, padded_bias + forward.out_c_pad, S(0));
+      std::copy(bias, bias + forward.out_c, padded_bias);
+      S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
+      Eigen::Index packed_block = -1, padded = -1;  // what packed and xp hold
+      for (std::ptrdiff_t item = lo; item < hi; ++item) {
+        const Eigen::Index cb = item / batch, b = item % batch;  // block-major: few packs
+        const int c_lo = static_cast<int>(cb) * block;
+        if (cb != packed_block) forward.pack_weight_block(weight, c_lo, c_lo + block, packed);
+        packed_block = cb;
+        if (b != padded) forward.pad_image(x + b * in_stride, xp);
+        padded = b;
+        forward.run(xp, packed, padded_bias, y + b * out_stride, 0, forward.out_h, c_lo,
+                    c_lo + block);
+      }
+    });
+  }
+
   // Items of the backward pass: enough for one stalled thread to cost little, few enough that
   // their partial gradients stay cache-sized.
   static constexpr Eigen::Index max_items = 8;
