@@ -8,7 +8,7 @@
 #include <string>
 
 #include "lookaround/nn/init.hpp"
-#include "lookaround/nn/kernels/direct_conv.hpp"
+#include "lookaround/nn/kernels/direct_conv_layer.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
 #include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
