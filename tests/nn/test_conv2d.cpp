@@ -8,7 +8,6 @@
 #include <support/fixture.hpp>
 #include <support/gradcheck.hpp>
 #include <support/thread_pass.hpp>
-#include <utility>
 
 using namespace lookaround;
 using namespace lookaround::testing;
@@ -221,12 +220,11 @@ TEST_CASE("Conv2d direct kernels: bit-identical for any thread count, frozen wei
 TEST_CASE("Conv2d direct forward at batches of 1 to 3: bit for bit the same rows of a large batch",
           "[nn][conv2d]") {
   // Small batches split over the threads by output-channel blocks (64 and 40 channels: two
-  // blocks, the second of 40 half padding) or by rows (32 channels: one block; at 15 x 15, as
-  // SENSE's middle convolution, rows and row segments), unlike a large batch; every output must
-  // still be the one the large batch computes on one thread.
-  for (auto [out_c, size] : {std::pair{64, 7}, {40, 7}, {32, 7}, {32, 15}}) {
-    Rng rng(static_cast<std::uint64_t>(out_c + size));
-    nn::Conv2d<float> layer(32, out_c, 5, 1, 2, size, size, "c");
+  // blocks, the second of 40 half padding) or by rows (32 channels: one block), unlike a large
+  // batch; every output must still be the one the large batch computes on one thread.
+  for (int out_c : {64, 40, 32}) {
+    Rng rng(static_cast<std::uint64_t>(out_c));
+    nn::Conv2d<float> layer(32, out_c, 5, 1, 2, 7, 7, "c");
     layer.reset_parameters(nn::Init::pytorch, rng);
     layer.bias().value.setRandom();
     nn::Tensor<float> x(11, layer.in_features()), all, part;

@@ -127,22 +127,17 @@ struct DirectConv {
               weight[(Eigen::Index{i} * out_c + o) * kk + (kk - 1 - t)];
   }
 
-  /// The part of the output one call computes: rows [y0, y1), columns [x0, x1) (multiples of
-  /// seg; not along rows) and register blocks of output channels [c0, c1) (multiples of block;
-  /// not along rows); -1 ends mean the whole extent.
-  struct Part {
-    int y0 = 0, y1 = -1, x0 = 0, x1 = -1, c0 = 0, c1 = -1;
-  };
-
   /// out (out_c x out_h x out_w, planar) = convolution of the padded image `xp` with the packed
-  /// weights, plus `bias` (out_c_pad values) when not null, over `part` of the output.
-  void run(const S* xp, const S* packed, const S* bias, S* out, Part part = {}) const {
-    if (part.y1 < 0) part.y1 = out_h;
-    if (part.x1 < 0) part.x1 = wide_w;
-    if (part.c1 < 0) part.c1 = out_c_pad;
-    if (along_rows) return run_rows(xp, packed, bias, out, part.y0, part.y1);
-    with_constant<1, max_seg>(
-        seg, [&](auto r) { run_segments<decltype(r)::value>(xp, packed, bias, out, part); });
+  /// weights, plus `bias` (out_c_pad values) when not null; only output rows [y0, y1) when given,
+  /// and (not along rows) only the register blocks of output channels [c_lo, c_hi).
+  void run(const S* xp, const S* packed, const S* bias, S* out, int y0 = 0, int y1 = -1,
+           int c_lo = 0, int c_hi = -1) const {
+    if (y1 < 0) y1 = out_h;
+    if (c_hi < 0) c_hi = out_c_pad;
+    if (along_rows) return run_rows(xp, packed, bias, out, y0, y1);
+    with_constant<1, max_seg>(seg, [&](auto r) {
+      run_segments<decltype(r)::value>(xp, packed, bias, out, y0, y1, c_lo, c_hi);
+    });
   }
   /// Register blocks of output channels (the forward's unit of work along channels).
   int channel_blocks() const { return out_c_pad / block; }
@@ -207,12 +202,13 @@ struct DirectConv {
   }
 
   template <int R>
-  void run_segments(const S* xp, const S* packed, const S* bias, S* out, const Part& part) const {
+  void run_segments(const S* xp, const S* packed, const S* bias, S* out, int y0, int y1, int c_lo,
+                    int c_hi) const {
     const Eigen::Index area = Eigen::Index{out_h} * out_w;
     alignas(64) S tile[R * block];
-    for (int cb = part.c0; cb < part.c1; cb += block)
-      for (int y = part.y0; y < part.y1; ++y)
-        for (int x0 = part.x0; x0 < part.x1; x0 += R) {
+    for (int cb = c_lo; cb < c_hi; cb += block)
+      for (int y = y0; y < y1; ++y)
+        for (int x0 = 0; x0 < wide_w; x0 += R) {
           Packet acc[R][vectors];
           for (int v = 0; v < vectors; ++v) {
             const Packet b = bias ? V::load(bias + cb + v * lanes) : V::zero();

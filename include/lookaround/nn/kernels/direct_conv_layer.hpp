@@ -33,15 +33,11 @@ struct DirectConvLayer {
     if (batch < 2 * threads && threads > 1 && !forward.along_rows &&
         forward.channel_blocks() >= threads)
       return run_by_channel_blocks(weight, bias, x, batch, y);
-    // Too few samples to share (the act path's batch of 1): their rows are split instead, and
-    // when rows are too few (15 for SENSE's middle convolution: 8 / 7 between two threads)
-    // their segments too.
-    const int want = static_cast<int>((8 * threads + batch - 1) / batch);
-    const int parts = batch >= 2 * threads ? 1 : std::min(out_h, want);
-    const int segments = forward.along_rows ? 1 : forward.wide_w / forward.seg;
-    const int columns =
-        parts == out_h && want > out_h ? std::min(segments, (want + out_h - 1) / out_h) : 1;
-    const int items = static_cast<int>(batch) * parts * columns;
+    // Too few samples to share (the act path's batch of 1): their rows are split instead.
+    const int parts = batch >= 2 * threads
+                          ? 1
+                          : std::min(out_h, static_cast<int>((8 * threads + batch - 1) / batch));
+    const int items = static_cast<int>(batch) * parts;
     std::atomic<int> next{0};
     parallel_for(0, threads, [&](std::ptrdiff_t, std::ptrdiff_t, int) {
       // Each thread packs its own copy: a buffer one core writes and the other reads moves
@@ -54,16 +50,11 @@ struct DirectConvLayer {
       S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
       Eigen::Index padded = -1;  // the sample xp holds
       for (int item = next++; item < items; item = next++) {
-        const int b = item / (parts * columns), rows = item / columns % parts;
-        const int col = item % columns;
+        const int b = item / parts, part = item % parts;
         if (b != padded) forward.pad_image(x + b * in_stride, xp);
         padded = b;
-        typename DirectConv<S>::Part part;
-        part.y0 = out_h * rows / parts;
-        part.y1 = out_h * (rows + 1) / parts;
-        part.x0 = segments * col / columns * forward.seg;
-        part.x1 = segments * (col + 1) / columns * forward.seg;
-        forward.run(xp, packed, padded_bias, y + b * out_stride, part);
+        forward.run(xp, packed, padded_bias, y + b * out_stride, out_h * part / parts,
+                    out_h * (part + 1) / parts);
       }
     });
   }
@@ -146,10 +137,8 @@ struct DirectConvLayer {
         packed_block = cb;
         if (b != padded) forward.pad_image(x + b * in_stride, xp);
         padded = b;
-        typename DirectConv<S>::Part part;
-        part.c0 = c_lo;
-        part.c1 = c_lo + block;
-        forward.run(xp, packed, padded_bias, y + b * out_stride, part);
+        forward.run(xp, packed, padded_bias, y + b * out_stride, 0, forward.out_h, c_lo,
+                    c_lo + block);
       }
     });
   }
