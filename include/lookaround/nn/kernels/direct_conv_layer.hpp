@@ -38,8 +38,14 @@ struct DirectConvLayer {
                           ? 1
                           : std::min(out_h, static_cast<int>((8 * threads + batch - 1) / batch));
     const int items = static_cast<int>(batch) * parts;
+    // Samples: taken one at a time from a shared counter, so that a descheduled thread delays
+    // the pass by one sample. Rows of a small batch: contiguous runs per thread, since at the
+    // act path's 16 row items every take of the counter was a cache-line trip between the
+    // cores (0.3-0.6 us here), which cost more than a stalled thread's share (5 % of the
+    // glimpse in the host's slow phase).
+    const bool contiguous = parts > 1;
     std::atomic<int> next{0};
-    parallel_for(0, threads, [&](std::ptrdiff_t, std::ptrdiff_t, int) {
+    parallel_for(0, threads, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
       // Each thread packs its own copy: a buffer one core writes and the other reads moves
       // between their caches on every call, which costs more than packing twice.
       S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
@@ -49,13 +55,18 @@ struct DirectConvLayer {
       std::copy(bias, bias + forward.out_c, padded_bias);
       S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
       Eigen::Index padded = -1;  // the sample xp holds
-      for (int item = next++; item < items; item = next++) {
+      const auto run_item = [&](int item) {
         const int b = item / parts, part = item % parts;
         if (b != padded) forward.pad_image(x + b * in_stride, xp);
         padded = b;
         forward.run(xp, packed, padded_bias, y + b * out_stride, out_h * part / parts,
                     out_h * (part + 1) / parts);
-      }
+      };
+      if (contiguous)  // [lo, hi) of the threads: all of them when called serially (nested)
+        for (auto item = items * lo / threads; item < items * hi / threads; ++item)
+          run_item(static_cast<int>(item));
+      else
+        for (int item = next++; item < items; item = next++) run_item(item);
     });
   }
 
