@@ -29,26 +29,47 @@ std::array<double, G::channels> channel_mean(const ViewgridBatch<G, std::uint8_t
   return mean;
 }
 
+namespace detail {
+// (v - mean_c) / 255 for every uint8 v, per channel: the scaling in a table, so that the
+// conversion is a lookup with the formula's values bit for bit.
+template <class Scalar, ViewgridGeometry G>
+std::array<std::array<Scalar, 256>, G::channels> preprocess_table(
+    const std::array<double, G::channels>& mean) {
+  std::array<std::array<Scalar, 256>, G::channels> table;
+  for (int c = 0; c < G::channels; ++c)
+    for (int v = 0; v < 256; ++v)
+      table[static_cast<std::size_t>(c)][static_cast<std::size_t>(v)] =
+          static_cast<Scalar>((static_cast<double>(v) - mean[static_cast<std::size_t>(c)]) / 255.0);
+  return table;
+}
+// One viewgrid's N*M*C*H*W values through the table.
+template <class Scalar, ViewgridGeometry G>
+void preprocess_grid(const std::array<std::array<Scalar, 256>, G::channels>& table,
+                     const std::uint8_t* src, Scalar* dst) {
+  for (int i = 0; i < G::views; ++i)
+    for (int c = 0; c < G::channels; ++c) {
+      const auto& t = table[static_cast<std::size_t>(c)];
+      for (int k = 0; k < G::pixels; ++k) *dst++ = t[*src++];
+    }
+}
+}  // namespace detail
+
 /// (x - mean_c) / 255, the published input scaling: roughly [-1, 1].
 template <class Scalar, ViewgridGeometry G>
 ViewgridBatch<G, Scalar> preprocess(const ViewgridBatch<G, std::uint8_t>& batch,
                                     const std::array<double, G::channels>& mean) {
   ViewgridBatch<G, Scalar> out(batch.size());
-  const std::uint8_t* src = batch.data();
-  Scalar* dst = out.data();
-  for (std::size_t i = 0; i < batch.size() * G::views; ++i)
-    for (int c = 0; c < G::channels; ++c) {
-      const double m = mean[static_cast<std::size_t>(c)];
-      for (int k = 0; k < G::pixels; ++k)
-        *dst++ = static_cast<Scalar>((static_cast<double>(*src++) - m) / 255.0);
-    }
+  const auto table = detail::preprocess_table<Scalar, G>(mean);
+  for (std::size_t i = 0; i < batch.size(); ++i)
+    detail::preprocess_grid<Scalar, G>(table, batch.data() + i * G::grid_size,
+                                       out.data() + i * G::grid_size);
   return out;
 }
 
 /// The same for the viewgrids of `batch` at `items`, written into `out` (resized to
 /// items.size()), so that a caller going through a split batch by batch reuses one buffer:
-/// a fresh 25 MB buffer per batch of 64 sun360 viewgrids cost the evaluator a quarter of its
-/// time in page faults. Values are preprocess's bit for bit (a table of its 256 results).
+/// a fresh 25 MB buffer per batch of 64 sun360 viewgrids cost the evaluator a fifth of its
+/// time in page faults.
 template <class Scalar, ViewgridGeometry G>
 void preprocess_into(const ViewgridBatch<G, std::uint8_t>& batch,
                      const std::vector<std::size_t>& items,
@@ -57,21 +78,11 @@ void preprocess_into(const ViewgridBatch<G, std::uint8_t>& batch,
     if (item >= batch.size())
       throw std::out_of_range("preprocess_into: item " + std::to_string(item) + " of " +
                               std::to_string(batch.size()));
-  std::array<std::array<Scalar, 256>, G::channels> table;
-  for (int c = 0; c < G::channels; ++c)
-    for (int v = 0; v < 256; ++v)
-      table[static_cast<std::size_t>(c)][static_cast<std::size_t>(v)] =
-          static_cast<Scalar>((static_cast<double>(v) - mean[static_cast<std::size_t>(c)]) / 255.0);
+  const auto table = detail::preprocess_table<Scalar, G>(mean);
   out.resize(items.size());
-  Scalar* dst = out.data();
-  for (std::size_t item : items) {
-    const std::uint8_t* src = batch.data() + item * G::grid_size;
-    for (int i = 0; i < G::views; ++i)
-      for (int c = 0; c < G::channels; ++c) {
-        const auto& t = table[static_cast<std::size_t>(c)];
-        for (int k = 0; k < G::pixels; ++k) *dst++ = t[*src++];
-      }
-  }
+  for (std::size_t k = 0; k < items.size(); ++k)
+    detail::preprocess_grid<Scalar, G>(table, batch.data() + items[k] * G::grid_size,
+                                       out.data() + k * G::grid_size);
 }
 
 /// The inverse of preprocess, clamped and rounded to uint8 (for pictures).

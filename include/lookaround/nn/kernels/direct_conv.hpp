@@ -98,10 +98,7 @@ struct DirectConv {
 
   /// Packs a weight (out_c, in_c*k*k), as Conv2d stores it, to (in_c*k*k, out_c_pad).
   void pack_weights(const S* weight, S* packed) const {
-    transpose(weight, out_c, taps(), taps(), packed, out_c_pad);
-    if (out_c_pad > out_c)
-      for (Eigen::Index t = 0; t < taps(); ++t)
-        std::fill(packed + t * out_c_pad + out_c, packed + (t + 1) * out_c_pad, S(0));
+    pack_weight_block(weight, 0, out_c_pad, packed);
   }
   /// The same for the output channels [c_lo, c_hi) alone (a whole number of register blocks,
   /// c_hi clipped to out_c), into their columns of a full-size `packed`.
@@ -114,6 +111,13 @@ struct DirectConv {
       for (Eigen::Index t = 0; t < taps(); ++t)
         std::fill(packed + t * out_c_pad + std::max(real_hi, c_lo), packed + t * out_c_pad + c_hi,
                   S(0));
+  }
+  /// The bias padded with zeros to out_c_pad values, in the calling thread's buffer.
+  const S* pad_bias(const S* bias) const {
+    S* padded = scratch<buffer::PaddedBias, S>(out_c_pad);
+    std::fill(padded + out_c, padded + out_c_pad, S(0));
+    std::copy(bias, bias + out_c, padded);
+    return padded;
   }
   /// Packs a Conv2d weight (in_c, out_c*k*k) seen from its input gradient: this convolution
   /// (in = the layer's output channels) uses it transposed and flipped in both directions.

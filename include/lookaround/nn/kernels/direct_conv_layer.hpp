@@ -50,9 +50,7 @@ struct DirectConvLayer {
       // between their caches on every call, which costs more than packing twice.
       S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
       forward.pack_weights(weight, packed);
-      S* padded_bias = scratch<buffer::PaddedBias, S>(forward.out_c_pad);
-      std::fill(padded_bias, padded_bias + forward.out_c_pad, S(0));
-      std::copy(bias, bias + forward.out_c, padded_bias);
+      const S* padded_bias = forward.pad_bias(bias);
       S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
       Eigen::Index padded = -1;  // the sample xp holds
       const auto run_item = [&](int item) {
@@ -136,9 +134,7 @@ struct DirectConvLayer {
     const Eigen::Index items = batch * forward.channel_blocks();
     parallel_for(0, items, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
       S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
-      S* padded_bias = scratch<buffer::PaddedBias, S>(forward.out_c_pad);
-      std::fill(padded_bias, padded_bias + forward.out_c_pad, S(0));
-      std::copy(bias, bias + forward.out_c, padded_bias);
+      const S* padded_bias = forward.pad_bias(bias);
       S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
       Eigen::Index packed_block = -1, padded = -1;  // what packed and xp hold
       for (std::ptrdiff_t item = lo; item < hi; ++item) {
