@@ -122,7 +122,8 @@ int main(int argc, char** argv) {
   std::vector<double> act_ms;
   for (int r = 0; r < 2200; ++r) {
     const auto t0 = Clock::now();
-    m.step(view, pro, 1, state, c, {false, true, false});
+    m.step(view, pro, 1, state, c,
+           {.decode = false, .act = true, .critic = false, .keep_caches = false});  // as Agent
     if (r >= 200) act_ms.push_back(1e3 * bench::seconds_since(t0));
   }
 

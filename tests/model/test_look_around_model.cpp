@@ -172,6 +172,35 @@ TEST_CASE("a frozen SENSE keeps no caches, gives the same outputs, refuses a lat
                     Catch::Contains("SENSE was frozen"));
 }
 
+TEST_CASE("an inference step keeps no caches, gives the same outputs, refuses backward",
+          "[model]") {
+  Rng rng(7);
+  TinyModel m;
+  m.reset_parameters(rng);
+  m.set_training(false);
+  const Inputs in = make_inputs(2, 3, rng);
+  TinyModel::StepCache kept[2], bare[2];
+  const auto s0 = m.zero_state(3);
+  const model::StepParts infer{.keep_caches = false};
+  for (int t = 0; t < 2; ++t) {
+    m.step(in.views[t], in.proprio[t], t, t == 0 ? s0 : kept[0].state, kept[t]);
+    m.step(in.views[t], in.proprio[t], t, t == 0 ? s0 : bare[0].state, bare[t], infer);
+    CHECK_FALSE(bare[t].sense_cached);
+    CHECK(bare[t].sense.first_out.size() == 0);
+    CHECK(bare[t].fuse0.x.size() == 0);
+    CHECK(bare[t].lstm.x.size() == 0);
+    CHECK(kept[t].lstm.x.size() > 0);
+    CHECK(bare[t].state.h == kept[t].state.h);
+    CHECK(bare[t].state.c == kept[t].state.c);
+    CHECK(bare[t].logits == kept[t].logits);
+    CHECK(bare[t].value == kept[t].value);
+    CHECK(bare[t].prediction == kept[t].prediction);
+  }
+  nn::Tensor<double> dh, dc;
+  CHECK_THROWS_WITH(m.backward_step(bare[1], &in.r_pred[1], nullptr, nullptr, dh, dc),
+                    Catch::Contains("kept nothing for backward"));
+  CHECK_NOTHROW(m.backward_step(kept[1], &in.r_pred[1], nullptr, nullptr, dh, dc));
+}
 TEST_CASE("parameter names follow the published state_dict", "[model]") {
   model::LookAroundModel<sun360, paper_actions, float> m;
   std::vector<std::string> names;

@@ -64,7 +64,8 @@ class Agent {
     proprio_.resize(1, 4);
     proprio_ << static_cast<S>(p.delta_elevation), static_cast<S>(p.delta_azimuth),
         static_cast<S>(p.elevation), static_cast<S>(azimuth_);
-    model_.step(view, proprio_, t_, state_, cache_, {false, true, false});
+    model_.step(view, proprio_, t_, state_, cache_,
+                {.decode = false, .act = true, .critic = false, .keep_caches = false});
     state_ = cache_.state;
     ++t_;
     decoded_ = false;

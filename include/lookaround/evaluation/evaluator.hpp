@@ -81,6 +81,7 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   rollout::RolloutOptions ro;
   ro.glimpses = T;
   ro.memorize = options.memorize;
+  ro.keep_caches = false;  // measured, never backpropagated
   // One process: one random stream through every batch. Over a communicator: batch c draws
   // from its own stream (seed, c) and runs on one process, and every process receives every
   // episode's errors, so they are the same for any number of processes.

@@ -136,7 +136,8 @@ class LookAroundModel {
     c.parts = parts;
     c.dh_decoded.resize(0, 0);  // a new forward: no eager decoder gradient yet
     // A frozen SENSE never runs backward: no caches (phase 2 freezes it).
-    c.sense_cached = !frozen(Part::sense);
+    const bool keep = parts.keep_caches;
+    c.sense_cached = keep && !frozen(Part::sense);
     if (c.sense_cached)
       sense_.forward(views, c.image_features, c.sense);
     else
@@ -144,15 +145,18 @@ class LookAroundModel {
     const Tensor& pro_in = proprio.cols() == proprio_features
                                ? proprio
                                : (c.pro_in = proprio.leftCols(proprio_features));
-    pro_.forward(pro_in, c.pro_pre, c.pro);
-    pro_relu_.forward(c.pro_pre, c.pro_features, c.pro_relu);
+    forward(pro_, pro_in, c.pro_pre, c.pro, keep);
+    forward(pro_relu_, c.pro_pre, c.pro_features, c.pro_relu, keep);
     c.fused_in.resize(views.rows(), c.image_features.cols() + c.pro_features.cols());
     c.fused_in << c.image_features, c.pro_features;
-    fuse0_.forward(c.fused_in, c.f0, c.fuse0);
-    fuse_relu_.forward(c.f0, c.f1, c.fuse_relu);
-    fuse2_.forward(c.f1, c.f2, c.fuse2);
-    fuse_bn_.forward(c.f2, c.fused, c.fuse_bn);
-    lstm_.forward_step(c.fused, prev, c.state, c.lstm);
+    forward(fuse0_, c.fused_in, c.f0, c.fuse0, keep);
+    forward(fuse_relu_, c.f0, c.f1, c.fuse_relu, keep);
+    forward(fuse2_, c.f1, c.f2, c.fuse2, keep);
+    fuse_bn_.forward(c.f2, c.fused, c.fuse_bn);  // its inference form would allocate a cache
+    if (keep)
+      lstm_.forward_step(c.fused, prev, c.state, c.lstm);
+    else
+      lstm_.forward_step(c.fused, prev, c.state);
     const Tensor& h = c.state.h;
     if (parts.act || parts.critic) {
       c.act_input.resize(h.rows(), act_width(options_));
@@ -193,6 +197,10 @@ class LookAroundModel {
   /// d_panorama (zero-sized: set to it), for backward_panorama after the episode's last step.
   void backward_step(const StepCache& c, const Tensor* d_prediction, const Tensor* d_logits,
                      const Tensor* d_value, Tensor& dh, Tensor& dc, Tensor* d_panorama = nullptr) {
+    if (!c.parts.keep_caches)
+      throw std::logic_error(
+          "LookAroundModel::backward_step: the glimpse ran forward for inference "
+          "(StepParts::keep_caches off) and kept nothing for backward");
     const Eigen::Index batch = c.state.h.rows();
     if (dh.size() == 0) dh = Tensor::Zero(batch, hidden);
     if (dc.size() == 0) dc = Tensor::Zero(batch, hidden);
@@ -353,6 +361,16 @@ class LookAroundModel {
   }
 
  private:
+  // A layer's forward, keeping its cache only when the step may run backward.
+  template <class Layer>
+  static void forward(Layer& layer, const Tensor& x, Tensor& y, typename Layer::Cache& cache,
+                      bool keep) {
+    if (keep)
+      layer.forward(x, y, cache);
+    else
+      layer.forward(x, y);
+  }
+
   /// dL/dh through DECODE (and the decoder input's L1 normalisation) into g, accumulating
   /// DECODE's parameter gradients.
   void decoder_gradient(const StepCache& c, const Tensor& d_prediction, Tensor& g) {

@@ -58,6 +58,10 @@ struct StepParts {
   bool decode = true;
   bool act = true;
   bool critic = true;
+  /// Keep what backward_step needs. Off for inference (the deployed agent, evaluation): no
+  /// layer copies its input or output into the step's caches, the same outputs, and
+  /// backward_step refuses the step.
+  bool keep_caches = true;
 };
 
 /// The groups of parameters, for freezing and per-group learning rates.

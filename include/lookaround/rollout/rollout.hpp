@@ -37,6 +37,9 @@ struct RolloutOptions {
   /// still follow the demonstration.
   bool random_motion = false;
   int epoch = 0;  ///< passed to the hooks (sidekick schedules)
+  /// The steps keep what backward needs; off for episodes that only measure (evaluation,
+  /// validation), whose layers then copy nothing into caches (StepParts::keep_caches).
+  bool keep_caches = true;
   /// Training: > 0 runs each decoded glimpse's DECODE backward right after its forward, for
   /// this weight (LossOptions::lambda_rec) times the MSE against the targets, and hands the
   /// glimpse's DECODE caches and prediction on to the next glimpse: DECODE's caches are most of
@@ -142,7 +145,8 @@ struct Rollout {
         std::swap(c.prediction, spare.prediction);
       }
       model.step(views, proprio, t, t == 0 ? zero : steps[k - 1].state, c,
-                 {decode, heads, heads && o.learn_policy}, has_panorama ? &panorama : nullptr);
+                 {decode, heads, heads && o.learn_policy, o.keep_caches},
+                 has_panorama ? &panorama : nullptr);
       if (observer)
         observer->step(views, proprio, t, t == 0 ? zero : observed[k - 1].state, observed[k],
                        {false, false, false});
