@@ -151,6 +151,8 @@ class PieceSteps {
     rollout::RolloutOptions ro;
     ro.glimpses = t.o_.episode_length;
     ro.memorize = true;
+    ro.decode = rollout::Decode::last_step;  // only the final error is read
+    ro.keep_caches = false;                  // validation only measures
     std::size_t index = 0;
     const std::uint64_t seed = t.o_.seed ^ 0x76616c6964ULL;
     work.for_each_batch(bs, [&](const rollout::WorkBatch& b) {

@@ -229,6 +229,9 @@ class Trainer {
     rollout::RolloutOptions ro;
     ro.glimpses = o_.episode_length;
     ro.memorize = true;
+    // Only the final error is read: DECODE, most of an episode's cost, runs once, not T times.
+    ro.decode = rollout::Decode::last_step;
+    ro.keep_caches = false;  // validation only measures
     double sum = 0;
     rollout::for_each_environment<A, S>(
         rollout::EpisodeWork<G>::passes(n, std::move(passes)), split.viewgrids, mean_,
