@@ -201,6 +201,7 @@ TEST_CASE("an inference step keeps no caches, gives the same outputs, refuses ba
                     Catch::Contains("kept nothing for backward"));
   CHECK_NOTHROW(m.backward_step(kept[1], &in.r_pred[1], nullptr, nullptr, dh, dc));
 }
+
 TEST_CASE("parameter names follow the published state_dict", "[model]") {
   model::LookAroundModel<sun360, paper_actions, float> m;
   std::vector<std::string> names;

@@ -148,11 +148,7 @@ class PieceSteps {
     const auto range = comm.range(batches);
     const std::size_t lo = range.first, hi = range.second;
     std::vector<double> mine, all(batches);
-    rollout::RolloutOptions ro;
-    ro.glimpses = t.o_.episode_length;
-    ro.memorize = true;
-    ro.decode = rollout::Decode::last_step;  // only the final error is read
-    ro.keep_caches = false;                  // validation only measures
+    const rollout::RolloutOptions ro = t.validation_rollout();
     std::size_t index = 0;
     const std::uint64_t seed = t.o_.seed ^ 0x76616c6964ULL;
     work.for_each_batch(bs, [&](const rollout::WorkBatch& b) {

@@ -226,12 +226,7 @@ class Trainer {
         o_.max_val_items ? std::min(o_.max_val_items, split.size()) : split.size();
     std::vector<std::optional<GridPosition>> passes = validation_passes();
     const std::size_t npasses = passes.size();
-    rollout::RolloutOptions ro;
-    ro.glimpses = o_.episode_length;
-    ro.memorize = true;
-    // Only the final error is read: DECODE, most of an episode's cost, runs once, not T times.
-    ro.decode = rollout::Decode::last_step;
-    ro.keep_caches = false;  // validation only measures
+    const rollout::RolloutOptions ro = validation_rollout();
     double sum = 0;
     rollout::for_each_environment<A, S>(
         rollout::EpisodeWork<G>::passes(n, std::move(passes)), split.viewgrids, mean_,
@@ -326,6 +321,17 @@ class Trainer {
   using Scalar = S;
   using Geometry = G;
   static constexpr bool exploration_learned = Explore::learned;
+  // Validation's episodes (here and in PieceSteps): seen views pasted in; only the final error
+  // is read, so DECODE, most of an episode's cost, runs once, not T times; nothing backward.
+  rollout::RolloutOptions validation_rollout() const {
+    rollout::RolloutOptions ro;
+    ro.glimpses = o_.episode_length;
+    ro.memorize = true;
+    ro.decode = rollout::Decode::last_step;
+    ro.keep_caches = false;
+    return ro;
+  }
+
   // Every allowed start view, or val_starts passes of seeded ones (nullopt: draw them).
   std::vector<std::optional<GridPosition>> validation_passes() const {
     std::vector<std::optional<GridPosition>> passes;
