@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <lookaround/model/look_around_model.hpp>
+#include <lookaround/model/model_io.hpp>
 #include <support/gradcheck.hpp>
 
 using namespace lookaround;
@@ -200,6 +201,40 @@ TEST_CASE("an inference step keeps no caches, gives the same outputs, refuses ba
   CHECK_THROWS_WITH(m.backward_step(bare[1], &in.r_pred[1], nullptr, nullptr, dh, dc),
                     Catch::Contains("kept nothing for backward"));
   CHECK_NOTHROW(m.backward_step(kept[1], &in.r_pred[1], nullptr, nullptr, dh, dc));
+}
+
+TEST_CASE("act_precision bf16 rounds SENSE's convolutions in inference steps only", "[model]") {
+  using M = model::LookAroundModel<sun360, paper_actions, float>;
+  Rng rng(8);
+  M fp32;
+  fp32.reset_parameters(rng);
+  model::ModelOptions o;
+  o.act_precision = nn::Precision::bf16;
+  M bf16(o);
+  model::copy_weights(fp32, bf16);
+  fp32.set_training(false);
+  bf16.set_training(false);
+  const nn::Tensor<float> views = random_tensor(2, sun360::view_size, rng).cast<float>();
+  nn::Tensor<float> proprio(2, 3);
+  proprio << 0, 1, 1, 1, -1, 2;
+  const auto s0 = fp32.zero_state(2);
+  const model::StepParts infer{.decode = false, .critic = false, .keep_caches = false};
+  M::StepCache a, b, c, d;
+  fp32.step(views, proprio, 0, s0, a, infer);
+  bf16.step(views, proprio, 0, s0, b, infer);
+  const double scale = a.image_features.cwiseAbs().maxCoeff();
+  CHECK(b.image_features != a.image_features);
+  CHECK((b.image_features - a.image_features).cwiseAbs().maxCoeff() <= 2e-2 * scale);
+  CHECK((b.logits - a.logits).cwiseAbs().maxCoeff() <= 1e-2 * a.logits.cwiseAbs().maxCoeff());
+  // A training step (caches kept, here with SENSE frozen as in phase 2) stays fp32: the same
+  // bits as the fp32 model's.
+  fp32.set_frozen(model::Part::sense, true);
+  bf16.set_frozen(model::Part::sense, true);
+  fp32.step(views, proprio, 0, s0, c);
+  bf16.step(views, proprio, 0, s0, d);
+  CHECK(d.image_features == c.image_features);
+  CHECK(d.logits == c.logits);
+  CHECK(d.prediction == c.prediction);
 }
 
 TEST_CASE("parameter names follow the published state_dict", "[model]") {

@@ -82,13 +82,15 @@ class ImageEncoder {
   }
 
   /// The same without caches: inference, or a frozen SENSE in training (its backward never
-  /// runs), whose caches would be most of a glimpse's memory below DECODE. Same values.
-  void forward(const nn::Tensor<S>& x, nn::Tensor<S>& y) const {
+  /// runs), whose caches would be most of a glimpse's memory below DECODE. Same values at
+  /// fp32; `conv_precision` bf16 runs the convolutions after the first in bf16 (Conv2d).
+  void forward(const nn::Tensor<S>& x, nn::Tensor<S>& y,
+               nn::Precision conv_precision = nn::Precision::fp32) const {
     thread_local std::array<nn::Tensor<S>, 2> buffers;  // one pass ends before the next starts
-    first_.forward(x, buffers[0]);
+    first_.forward(x, buffers[0], conv_precision);
     std::size_t at = 0;
     for (const auto& stage : stages_) {
-      stage.forward(buffers[at], buffers[1 - at]);
+      stage.forward(buffers[at], buffers[1 - at], conv_precision);
       at = 1 - at;
     }
     fc_.forward(buffers[at], buffers[1 - at]);

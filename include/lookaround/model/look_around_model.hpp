@@ -140,8 +140,8 @@ class LookAroundModel {
     c.sense_cached = keep && !frozen(Part::sense);
     if (c.sense_cached)
       sense_.forward(views, c.image_features, c.sense);
-    else
-      sense_.forward(views, c.image_features);
+    else  // training steps (a frozen SENSE) stay fp32 whatever act_precision says
+      sense_.forward(views, c.image_features, keep ? nn::Precision::fp32 : options_.act_precision);
     const Tensor& pro_in = proprio.cols() == proprio_features
                                ? proprio
                                : (c.pro_in = proprio.leftCols(proprio_features));

@@ -51,6 +51,13 @@ struct ModelOptions {
   /// (nn/precision.hpp), twice the multiply-adds per instruction on AVX512_BF16 CPUs. The
   /// weights stay fp32, so checkpoints do not depend on it. Not in the published code.
   nn::Precision precision = nn::Precision::fp32;
+  /// What SENSE's convolutions after the first multiply in at inference steps
+  /// (StepParts::keep_caches off: the deployed Agent, evaluation): bf16 operands with fp32 sums
+  /// take the batch-1 glimpse's costliest layers at twice the multiply-adds per instruction
+  /// (AVX512_BF16; emulated elsewhere). Training steps always run them in fp32, so this changes
+  /// neither the training nor the checkpoints; the policy's logits move by bf16's rounding
+  /// (README, "Speed"). Not in the published code.
+  nn::Precision act_precision = nn::Precision::fp32;
 };
 
 /// Which outputs a step computes: deployment skips DECODE, one-view pretraining skips ACT.

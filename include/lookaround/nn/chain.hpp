@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "lookaround/nn/layer.hpp"
+#include "lookaround/nn/precision.hpp"
 
 namespace lookaround::nn {
 
@@ -35,8 +36,12 @@ requires(std::same_as<typename First::Scalar, typename Rest::Scalar>&&...) class
     return std::get<i>(layers_);
   }
 
-  /// Inference: the intermediate outputs go to per-thread buffers.
-  void forward(const Tensor<Scalar>& x, Tensor<Scalar>& y) const { infer<0>(x, y); }
+  /// Inference: the intermediate outputs go to per-thread buffers. `precision` reaches the
+  /// layers whose inference forward takes one (Conv2d); the others compute as they do.
+  void forward(const Tensor<Scalar>& x, Tensor<Scalar>& y,
+               Precision precision = Precision::fp32) const {
+    infer<0>(x, y, precision);
+  }
 
   void forward(const Tensor<Scalar>& x, Tensor<Scalar>& y, Cache& c) const { train<0>(x, y, c); }
 
@@ -58,14 +63,21 @@ requires(std::same_as<typename First::Scalar, typename Rest::Scalar>&&...) class
     return buffers[k % 2];
   }
 
+  template <class L>
+  static void infer_layer(const L& l, const Tensor<Scalar>& x, Tensor<Scalar>& y, Precision p) {
+    if constexpr (requires { l.forward(x, y, p); })
+      l.forward(x, y, p);
+    else
+      l.forward(x, y);
+  }
   template <std::size_t i>
-  void infer(const Tensor<Scalar>& x, Tensor<Scalar>& y) const {
+  void infer(const Tensor<Scalar>& x, Tensor<Scalar>& y, Precision p) const {
     if constexpr (i + 1 == size) {
-      std::get<i>(layers_).forward(x, y);
+      infer_layer(std::get<i>(layers_), x, y, p);
     } else {
       Tensor<Scalar>& out = buffer(i);
-      std::get<i>(layers_).forward(x, out);
-      infer<i + 1>(out, y);
+      infer_layer(std::get<i>(layers_), x, out, p);
+      infer<i + 1>(out, y, p);
     }
   }
 

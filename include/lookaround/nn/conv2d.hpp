@@ -10,6 +10,7 @@
 #include "lookaround/nn/init.hpp"
 #include "lookaround/nn/kernels/direct_conv_layer.hpp"
 #include "lookaround/nn/kernels/lowered_conv.hpp"
+#include "lookaround/nn/precision.hpp"
 #include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
@@ -56,12 +57,16 @@ class Conv2d {
     initialise(weight_, &bias_, geom_.channels * area, out_channels_ * area, init, rng);
   }
 
-  /// Inference.
-  void forward(const Tensor<S>& x, Tensor<S>& y) const {
+  /// Inference. `precision` bf16 (float layers) multiplies bf16-rounded operands with fp32 sums
+  /// where the direct kernels run the forward not along rows (SENSE's second and later
+  /// convolutions); the others, and fp32, multiply in fp32. No backward follows an inference
+  /// forward, so only here is the choice offered.
+  void forward(const Tensor<S>& x, Tensor<S>& y, Precision precision = Precision::fp32) const {
     check(x);
     y.resize(x.rows(), out_features());
     if (direct_)
-      direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(), y.data());
+      direct_->run_forward(weight_.value.data(), bias_.value.data(), x.data(), x.rows(), y.data(),
+                           precision);
     else
       lowered_.image_side(x.data(), x.rows(), weight_.value.data(), y.data(), bias_.value.data(),
                           nullptr, nullptr);

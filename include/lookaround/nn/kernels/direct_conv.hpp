@@ -35,6 +35,7 @@ void for_each_item(int items, Body&& body) {
 /// image, the GEMMs are thin, and copying plus packing cost as much as the multiply-adds.
 template <class S>
 struct DirectConv {
+  using Storage = S;  ///< what the packed weights and the padded image hold
   using V = Simd<S>;
   using Packet = typename V::Reg;
   static constexpr int lanes = V::lanes;

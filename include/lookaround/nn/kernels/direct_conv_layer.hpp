@@ -1,14 +1,17 @@
 // DirectConvLayer: Conv2d's forward and input gradient on the direct kernels (direct_conv.hpp),
-// split over the worker threads by sample, or at small batches by rows or output-channel blocks.
+// split over the worker threads by sample, or at small batches by rows or output-channel blocks;
+// the forward also in bf16 (direct_conv_bf16.hpp).
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
+#include <type_traits>
 
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/nn/kernels/direct_conv.hpp"
+#include "lookaround/nn/kernels/direct_conv_bf16.hpp"
 #include "lookaround/nn/kernels/scratch.hpp"
 
 namespace lookaround::nn::kernels {
@@ -25,47 +28,20 @@ struct DirectConvLayer {
       : forward(in_c, out_c, k, pad, h, w),
         backward(out_c, in_c, k, k - 1 - pad, forward.out_h, forward.out_w) {}
 
-  /// WRITES y_b = weight * x_b + bias for each of `batch` samples.
-  void run_forward(const S* weight, const S* bias, const S* x, Eigen::Index batch, S* y) const {
-    const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
-    const Eigen::Index out_stride = Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
-    const int threads = thread_count(), out_h = forward.out_h;
-    if (batch < 2 * threads && threads > 1 && !forward.along_rows &&
-        forward.channel_blocks() >= threads)
-      return run_by_channel_blocks(weight, bias, x, batch, y);
-    // Too few samples to share (the act path's batch of 1): their rows are split instead.
-    const int parts = batch >= 2 * threads
-                          ? 1
-                          : std::min(out_h, static_cast<int>((8 * threads + batch - 1) / batch));
-    const int items = static_cast<int>(batch) * parts;
-    // Samples: taken one at a time from a shared counter, so that a descheduled thread delays
-    // the pass by one sample. Rows of a small batch: contiguous runs per thread, since at the
-    // act path's 16 row items every take of the counter was a cache-line trip between the
-    // cores (0.3-0.6 us here), which cost more than a stalled thread's share (5 % of the
-    // glimpse in the host's slow phase).
-    const bool contiguous = parts > 1;
-    std::atomic<int> next{0};
-    parallel_for(0, threads, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
-      // Each thread packs its own copy: a buffer one core writes and the other reads moves
-      // between their caches on every call, which costs more than packing twice.
-      S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
-      forward.pack_weights(weight, packed);
-      const S* padded_bias = forward.pad_bias(bias);
-      S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
-      Eigen::Index padded = -1;  // the sample xp holds
-      const auto run_item = [&](int item) {
-        const int b = item / parts, part = item % parts;
-        if (b != padded) forward.pad_image(x + b * in_stride, xp);
-        padded = b;
-        forward.run(xp, packed, padded_bias, y + b * out_stride, out_h * part / parts,
-                    out_h * (part + 1) / parts);
-      };
-      if (contiguous)  // [lo, hi) of the threads: all of them when called serially (nested)
-        for (auto item = items * lo / threads; item < items * hi / threads; ++item)
-          run_item(static_cast<int>(item));
-      else
-        for (int item = next++; item < items; item = next++) run_item(item);
-    });
+  /// WRITES y_b = weight * x_b + bias for each of `batch` samples, in fp32 or (float layers
+  /// not along rows; emulated where the CPU has no AVX512_BF16) bf16 operands with fp32 sums.
+  void run_forward(const S* weight, const S* bias, const S* x, Eigen::Index batch, S* y,
+                   Precision precision = Precision::fp32, bool emulate = !bf16_hardware()) const {
+    if constexpr (std::is_same_v<S, float>) {
+      if (precision == Precision::bf16 && !forward.along_rows) {
+#if LOOKAROUND_BF16_KERNELS
+        if (!emulate) return run_forward_on(DirectConvBf16{forward}, weight, bias, x, batch, y);
+#endif
+        return run_forward_on(RoundedDirectConv{forward}, weight, bias, x, batch, y);
+      }
+    }
+    (void)emulate;
+    run_forward_on(forward, weight, bias, x, batch, y);
   }
 
   /// From the output gradient dy of `batch` samples and their inputs x: ACCUMULATES the weight
@@ -122,30 +98,84 @@ struct DirectConvLayer {
   }
 
  private:
+  Eigen::Index sample_in() const {
+    return Eigen::Index{forward.in_c} * forward.h * forward.w;
+  }
+  Eigen::Index sample_out() const {
+    return Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
+  }
+
+  // The splits over the threads, on the kernel K (DirectConv, or a bf16 one of
+  // direct_conv_bf16.hpp), whose packing, padding and run replace DirectConv's.
+  template <class K>
+  void run_forward_on(const K& kernel, const S* weight, const S* bias, const S* x,
+                      Eigen::Index batch, S* y) const {
+    using T = typename K::Storage;
+    const Eigen::Index in_stride = sample_in(), out_stride = sample_out();
+    const int threads = thread_count(), out_h = forward.out_h;
+    if (batch < 2 * threads && threads > 1 && !forward.along_rows &&
+        forward.channel_blocks() >= threads)
+      return run_by_channel_blocks(kernel, weight, bias, x, batch, y);
+    // Too few samples to share (the act path's batch of 1): their rows are split instead.
+    const int parts = batch >= 2 * threads
+                          ? 1
+                          : std::min(out_h, static_cast<int>((8 * threads + batch - 1) / batch));
+    const int items = static_cast<int>(batch) * parts;
+    // Samples: taken one at a time from a shared counter, so that a descheduled thread delays
+    // the pass by one sample. Rows of a small batch: contiguous runs per thread, since at the
+    // act path's 16 row items every take of the counter was a cache-line trip between the
+    // cores (0.3-0.6 us here), which cost more than a stalled thread's share (5 % of the
+    // glimpse in the host's slow phase).
+    const bool contiguous = parts > 1;
+    std::atomic<int> next{0};
+    parallel_for(0, threads, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
+      // Each thread packs its own copy: a buffer one core writes and the other reads moves
+      // between their caches on every call, which costs more than packing twice.
+      T* packed = scratch<buffer::PackedWeights, T>(kernel.packed_size());
+      kernel.pack_weights(weight, packed);
+      const S* padded_bias = kernel.pad_bias(bias);
+      T* xp = scratch<buffer::PaddedImage, T>(kernel.padded_size());
+      Eigen::Index padded = -1;  // the sample xp holds
+      const auto run_item = [&](int item) {
+        const int b = item / parts, part = item % parts;
+        if (b != padded) kernel.pad_image(x + b * in_stride, xp);
+        padded = b;
+        kernel.run(xp, packed, padded_bias, y + b * out_stride, out_h * part / parts,
+                   out_h * (part + 1) / parts);
+      };
+      if (contiguous)  // [lo, hi) of the threads: all of them when called serially (nested)
+        for (auto item = items * lo / threads; item < items * hi / threads; ++item)
+          run_item(static_cast<int>(item));
+      else
+        for (int item = next++; item < items; item = next++) run_item(item);
+    });
+  }
+
   // Too few samples to share, and enough output channels (SENSE's last convolution, 64 of
   // them, at the act path's batch of 1): each thread takes a contiguous run of (channel block,
   // sample) items and packs only its blocks' weights. Split by rows instead, 7 rows went 4 / 3
   // and each thread packed every weight.
-  void run_by_channel_blocks(const S* weight, const S* bias, const S* x, Eigen::Index batch,
-                             S* y) const {
-    const Eigen::Index in_stride = Eigen::Index{forward.in_c} * forward.h * forward.w;
-    const Eigen::Index out_stride = Eigen::Index{forward.out_c} * forward.out_h * forward.out_w;
+  template <class K>
+  void run_by_channel_blocks(const K& kernel, const S* weight, const S* bias, const S* x,
+                             Eigen::Index batch, S* y) const {
+    using T = typename K::Storage;
+    const Eigen::Index in_stride = sample_in(), out_stride = sample_out();
     constexpr int block = DirectConv<S>::block;
     const Eigen::Index items = batch * forward.channel_blocks();
     parallel_for(0, items, [&](std::ptrdiff_t lo, std::ptrdiff_t hi, int) {
-      S* packed = scratch<buffer::PackedWeights, S>(forward.packed_size());
-      const S* padded_bias = forward.pad_bias(bias);
-      S* xp = scratch<buffer::PaddedImage, S>(forward.padded_size());
+      T* packed = scratch<buffer::PackedWeights, T>(kernel.packed_size());
+      const S* padded_bias = kernel.pad_bias(bias);
+      T* xp = scratch<buffer::PaddedImage, T>(kernel.padded_size());
       Eigen::Index packed_block = -1, padded = -1;  // what packed and xp hold
       for (std::ptrdiff_t item = lo; item < hi; ++item) {
         const Eigen::Index cb = item / batch, b = item % batch;  // block-major: few packs
         const int c_lo = static_cast<int>(cb) * block;
-        if (cb != packed_block) forward.pack_weight_block(weight, c_lo, c_lo + block, packed);
+        if (cb != packed_block) kernel.pack_weight_block(weight, c_lo, c_lo + block, packed);
         packed_block = cb;
-        if (b != padded) forward.pad_image(x + b * in_stride, xp);
+        if (b != padded) kernel.pad_image(x + b * in_stride, xp);
         padded = b;
-        forward.run(xp, packed, padded_bias, y + b * out_stride, 0, forward.out_h, c_lo,
-                    c_lo + block);
+        kernel.run(xp, packed, padded_bias, y + b * out_stride, 0, forward.out_h, c_lo,
+                   c_lo + block);
       }
     });
   }
