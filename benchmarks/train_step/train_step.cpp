@@ -3,6 +3,7 @@
 //   train_step_seconds <median>
 //   act_step_ms <median>
 //   train_step_bf16_seconds <median>   (with --bf16: DECODE's up-convolutions in bf16, same run)
+//   act_step_bf16_ms <median>          (with --bf16: ModelOptions::act_precision bf16)
 // plus the iteration's approximate GFLOP/s, the FP32 peak an FMA loop reaches on the same
 // threads in the same process (measured, not quoted from a data sheet) and the share of it the
 // iteration reaches, and the process's peak memory.
@@ -14,6 +15,7 @@
 #include <cstdlib>
 #include <lookaround/agent/agent.hpp>
 #include <lookaround/core/parallel.hpp>
+#include <lookaround/model/model_io.hpp>
 #include <lookaround/training/trainer.hpp>
 #include <string>
 #include <support/fp32_peak.hpp>
@@ -78,7 +80,8 @@ int main(int argc, char** argv) {
           "usage: lookaround_bench_train_step [--repeats N] [--no-peak] [--bf16]\n"
           "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.\n"
           "  --bf16: also times the iteration with DECODE's up-convolutions in bf16, in the\n"
-          "  same process, alternating with fp32 so both see the same machine load\n"
+          "  same process, alternating with fp32 so both see the same machine load, and the\n"
+          "  act-only glimpse with SENSE's convolutions in bf16 (ModelOptions::act_precision)\n"
           "  --no-peak: skip the FP32 peak's FMA loop (e.g. under valgrind, which runs it for\n"
           "  many minutes)");
       return 0;
@@ -107,24 +110,39 @@ int main(int argc, char** argv) {
     if (bf16)
       step_bf16 = std::min(step_bf16, time_iterations(data, nn::Precision::bf16, per_round));
   }
-  model::LookAroundModel<G, paper_actions, float> m;
+  using Model = model::LookAroundModel<G, paper_actions, float>;
+  Model m;
   m.reset_parameters(rng);
+  model::ModelOptions act_bf16;
+  act_bf16.act_precision = nn::Precision::bf16;
+  Model mb(act_bf16);
+  model::copy_weights(m, mb);
 
   // Act-only glimpse, batch 1, evaluation mode.
-  m.set_training(false);
-  decltype(m)::StepCache c;
   const nn::Tensor<float> view = nn::Tensor<float>::Random(1, G::view_size);
   nn::Tensor<float> pro(1, 3);
   pro << 0, 0, 1;
-  auto state = m.zero_state(1);
-  // A glimpse takes ~0.15 ms: 200 to warm up, then the median of 2000 (0.3 s), so a burst of
+  // A glimpse takes ~0.1 ms: 200 to warm up, then the median of 2000 (0.2 s), so a burst of
   // load on the shared machine moves it little.
-  std::vector<double> act_ms;
-  for (int r = 0; r < 2200; ++r) {
-    const auto t0 = Clock::now();
-    m.step(view, pro, 1, state, c,
-           {.decode = false, .act = true, .critic = false, .keep_caches = false});  // as Agent
-    if (r >= 200) act_ms.push_back(1e3 * bench::seconds_since(t0));
+  const auto act_median_ms = [&](Model& model) {
+    model.set_training(false);
+    Model::StepCache c;
+    auto state = model.zero_state(1);
+    std::vector<double> act_ms;
+    for (int r = 0; r < 2200; ++r) {
+      const auto t0 = Clock::now();
+      model.step(view, pro, 1, state, c,
+                 {.decode = false, .act = true, .critic = false, .keep_caches = false});  // Agent's
+      if (r >= 200) act_ms.push_back(1e3 * bench::seconds_since(t0));
+    }
+    return bench::median(act_ms);
+  };
+  // With --bf16, eight rounds of fp32 and of act_precision bf16 alternate (the host's phases
+  // move a glimpse by 10-50 % within seconds), each keeping its best.
+  double act = 1e30, act_bf16_ms = 1e30;
+  for (int r = 0; r < (bf16 ? 8 : 1); ++r) {
+    act = std::min(act, act_median_ms(m));
+    if (bf16) act_bf16_ms = std::min(act_bf16_ms, act_median_ms(mb));
   }
 
   const Macs macs = forward_macs();
@@ -132,10 +150,11 @@ int main(int argc, char** argv) {
   // frozen SENSE and FUSE.
   const double flops = 2.0 * 32 * 4 * (macs.sense + macs.rest + 2 * macs.rest);
   std::printf("train_step_seconds %.4f\n", step);
-  std::printf("act_step_ms %.4f\n", bench::median(act_ms));
+  std::printf("act_step_ms %.4f\n", act);
   if (bf16) {
     std::printf("train_step_bf16_seconds %.4f\n", step_bf16);
     std::printf("bf16_speedup %.3f\n", step / step_bf16);
+    std::printf("act_step_bf16_ms %.4f\n", act_bf16_ms);
     if (!nn::bf16_hardware())
       std::printf("bf16_note this build has no AVX512_BF16: bf16 is emulated in fp32\n");
   }
