@@ -106,6 +106,14 @@ TEST_CASE("cli11: --precision (or --bf16) sets DECODE's precision, the program's
   CHECK(with("--precision fp32") == nn::Precision::fp32);
 }
 
+TEST_CASE("cli11: the revisit prior", "[cli11]") {
+  CHECK(parse("").model.revisit_prior == 0);
+  CHECK(parse("--revisit-prior 4").model.revisit_prior == 4);
+  CHECK(error_of("--revisit-prior -1").find("--revisit-prior must be a finite number >= 0") == 0);
+  CHECK(error_of("--revisit-prior 1 --unknown-elevation").find("needs the absolute elevation") !=
+        std::string::npos);
+}
+
 TEST_CASE("cli11: the pole prior, a default of which gives way to an unknown elevation",
           "[cli11]") {
   CHECK(parse("").model.pole_prior == 0);

@@ -157,6 +157,10 @@ class ExperimentFlags {
     s.model.act_on_azimuth = on("act-azimuth") || s.model.act_on_azimuth;
     s.model.known_elevation = !on("unknown-elevation") && s.model.known_elevation;
     s.model.pole_prior = real("pole-prior", v("pole-prior"), true);
+    s.model.revisit_prior = real("revisit-prior", v("revisit-prior"), true);
+    if (s.model.revisit_prior > 0 && !s.model.known_elevation)
+      throw std::invalid_argument(
+          "--revisit-prior needs the absolute elevation: drop --unknown-elevation");
     // A default prior gives way to an unknown elevation, which it cannot be applied without.
     if (!s.model.known_elevation && !given("pole-prior")) s.model.pole_prior = 0;
     if (s.model.pole_prior > 0 && !s.model.known_elevation)
@@ -290,6 +294,10 @@ class ExperimentFlags {
            "subtracted from ACT's logit of every motion that ends on the top or bottom "
            "elevation, moving the policy away from the poles (the paper's Discussion; 0 = off, "
            "as published)");
+    option("revisit-prior", num(f.model.revisit_prior),
+           "subtracted from ACT's logit of every motion that would show the view the agent is "
+           "on (clamped at the top or bottom row, or no motion) or the one its last motion came "
+           "from (0 = off, as published)");
     option("precision", nn::to_string(f.model.precision),
            "fp32, or bf16: DECODE's up-convolutions multiply bf16-rounded operands with fp32 "
            "sums, about twice as fast where the CPU has AVX512_BF16 (emulated, not faster, "

@@ -13,6 +13,7 @@
 #include "lookaround/model/model_options.hpp"
 #include "lookaround/model/pole_prior.hpp"
 #include "lookaround/model/policy_head.hpp"
+#include "lookaround/model/revisit_prior.hpp"
 #include "lookaround/model/viewgrid_decoder.hpp"
 #include "lookaround/nn/batch_norm1d.hpp"
 #include "lookaround/nn/linear.hpp"
@@ -91,6 +92,7 @@ class LookAroundModel {
         critic_fuse_(options.critic_full_observation ? CriticFuse<G, S>("critic_fuse")
                                                      : CriticFuse<G, S>()) {
     check_pole_prior<G>(options_);
+    check_revisit_prior(options_);
     decode_.set_precision(options_.precision);
   }
 
@@ -172,6 +174,8 @@ class LookAroundModel {
       if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
       if (options_.pole_prior != 0)
         shift_pole_logits<G, Actions>(options_.pole_prior, proprio, c.logits);
+      if (options_.revisit_prior != 0)
+        shift_revisit_logits<G, Actions>(options_.revisit_prior, proprio, c.logits);
     }
     if (parts.critic && options_.critic_full_observation) {
       c.critic_input.resize(h.rows(), critic_width(options_));

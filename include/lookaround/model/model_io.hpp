@@ -51,6 +51,7 @@ inline constexpr const char* known_elevation_key = "known_elevation";
 inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
 inline constexpr const char* critic_full_observation_key = "critic_full_observation";
 inline constexpr const char* pole_prior_key = "pole_prior";
+inline constexpr const char* revisit_prior_key = "revisit_prior";
 
 /// A real option as metadata: shortest exact decimal, so that it reads back to the same double.
 inline std::string exact_decimal(double v) {
@@ -65,9 +66,11 @@ void store_variant(const ModelOptions& o, Checkpoint<S>& ck) {
   if (o.act_on_azimuth) ck.meta[act_on_azimuth_key] = "true";
   if (o.critic_full_observation) ck.meta[critic_full_observation_key] = "true";
   if (o.pole_prior != 0) ck.meta[pole_prior_key] = exact_decimal(o.pole_prior);
+  if (o.revisit_prior != 0) ck.meta[revisit_prior_key] = exact_decimal(o.revisit_prior);
 }
 /// Throws unless the checkpoint was made with the model's setting of every option
-/// store_variant records (a missing entry is the default).
+/// store_variant records (a missing entry is the default), except that a checkpoint without a
+/// revisit prior loads into a model with one.
 template <class S>
 void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::string& where) {
   auto check = [&](const char* key, bool fallback, bool model, const std::string& why) {
@@ -94,6 +97,13 @@ void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::st
   if (value != o.pole_prior)
     throw std::runtime_error(where + ": made with ModelOptions::pole_prior = " + made +
                              ", the model has " + exact_decimal(o.pole_prior) +
+                             " (its policy learned with the prior it acts with)");
+  // A policy that learned with the revisit prior acts with it; one without may take it on
+  // (phase 2 from a branch or a one-view model, or a mask added at deployment).
+  const auto r = ck.meta.find(revisit_prior_key);
+  if (r != ck.meta.end() && r->second != exact_decimal(o.revisit_prior))
+    throw std::runtime_error(where + ": made with ModelOptions::revisit_prior = " + r->second +
+                             ", the model has " + exact_decimal(o.revisit_prior) +
                              " (its policy learned with the prior it acts with)");
 }
 

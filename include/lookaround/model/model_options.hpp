@@ -47,6 +47,12 @@ struct ModelOptions {
   /// the policy, its log-probabilities and its entropy are all of the shifted logits. 0 is
   /// off; it needs the absolute elevation (known_elevation) and at least 3 elevations.
   double pole_prior = 0.0;
+  /// A prior against wasted glimpses (not in the paper or the published code): subtracted from
+  /// the logit of every motion that would show the agent the view it is on (a motion clamped
+  /// to none at the top or bottom row, or no motion) or the view its last motion came from, as
+  /// the pole prior is. The objects policies of two seeds spent 6-9 % of their later glimpses
+  /// so (README). 0 is off; it needs the absolute elevation (known_elevation).
+  double revisit_prior = 0.0;
   /// What DECODE's up-convolutions multiply in: fp32, or bf16 operands with fp32 sums
   /// (nn/precision.hpp), twice the multiply-adds per instruction on AVX512_BF16 CPUs. The
   /// weights stay fp32, so checkpoints do not depend on it. Not in the published code.
