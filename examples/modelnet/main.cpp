@@ -15,6 +15,10 @@ int main(int argc, char** argv) {
   const examples::ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
   defaults.model.precision = nn::Precision::bf16;
+  // The revisit prior (README, objects variants): without it the policies of seeds 2 and 3
+  // spent 6-9 % of glimpses 2-4 on views they had just seen; with 4, lookaround's three-seed
+  // mean went 21.01 -> 20.88, 4.8 -> 5.4 % below the best heuristic.
+  defaults.model.revisit_prior = 4;
   // Gentler sidekicks than published (README, Fig. S3 on objects): with the published bonus
   // (0.0255) and t_sup = T - 1 both ended 0.7 above lookaround at 40 epochs (seed 1); with a
   // third of the bonus halved every 15 epochs and t_sup = 2 dropping every 10, at 60 epochs,
