@@ -120,9 +120,11 @@ struct TapShape {
   /// of the register block starting at cb, where xp_j = xp + j * padded_size() are padded
   /// inputs and dyt_j = dyt + j * rows * cols * out_c_pad output gradients stored channels-last.
   /// Tiles (cb, c) are disjoint parts of dwt, so threads may run different tiles at once.
+  /// `overwrite`: the tile's old contents are taken as zero (0 + sum is stored: the same bits
+  /// as adding to a zeroed dwt, without zeroing it first).
   void accumulate_weight_grad(int k, int step, int rows, int cols, const S* xp, const S* dyt, int n,
-                              int cb, int c_lo, int c_hi, S* dwt) const {
-    const GradArgs a{rows, cols, step, n, xp, dyt, dwt};
+                              int cb, int c_lo, int c_hi, S* dwt, bool overwrite = false) const {
+    const GradArgs a{rows, cols, step, n, xp, dyt, dwt, overwrite};
     with_constant<1, max_kernel>(k, [&](auto kernel) {
       for (int c = c_lo; c < c_hi; ++c) weight_grad<decltype(kernel)::value>(a, cb, c);
     });
@@ -211,6 +213,7 @@ struct TapShape {
     int rows, cols, step, n;
     const S *xp, *dyt;
     S* dwt;
+    bool overwrite;
   };
 
   template <int K>
@@ -249,7 +252,7 @@ struct TapShape {
         S* dst = a.dwt + ((Eigen::Index{c} * K + ki0 + g) * K + j) * out_c_pad + cb;
         for (int v = 0; v < vectors; ++v) {
           S* q = dst + v * lanes;
-          V::store(q, V::add(V::load(q), acc[g][j][v]));
+          V::store(q, V::add(a.overwrite ? V::zero() : V::load(q), acc[g][j][v]));
         }
       }
   }

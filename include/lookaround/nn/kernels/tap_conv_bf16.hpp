@@ -41,8 +41,9 @@ class TapShapeBf16 {
   /// gradients, channels-last, each channel's values of columns 2b and 2b + 1 side by side
   /// (rows of pair_columns(cols)).
   void accumulate_weight_grad(int k, int step, int rows, int cols, const bf16* xs, const bf16* dyt,
-                              int n, int cb, int c_lo, int c_hi, float* dwt) const {
-    const GradArgs a{rows, cols, step, n, xs, dyt, dwt};
+                              int n, int cb, int c_lo, int c_hi, float* dwt,
+                              bool overwrite = false) const {
+    const GradArgs a{rows, cols, step, n, xs, dyt, dwt, overwrite};
     with_constant<1, TapShape<float>::max_kernel>(k, [&](auto kernel) {
       for (int c = c_lo; c < c_hi; ++c) weight_grad<decltype(kernel)::value>(a, cb, c);
     });
@@ -132,6 +133,7 @@ class TapShapeBf16 {
     int rows, cols, step, n;
     const bf16 *xs, *dyt;
     float* dwt;
+    bool overwrite;
   };
 
   template <int K>
@@ -173,7 +175,8 @@ class TapShapeBf16 {
         float* dst = a.dwt + ((Eigen::Index{c} * K + ki0 + g) * K + j) * pad_c + cb;
         for (int v = 0; v < vectors; ++v) {
           float* q = dst + v * lanes;
-          _mm512_storeu_ps(q, _mm512_add_ps(_mm512_loadu_ps(q), acc[g][j][v]));
+          const __m512 old = a.overwrite ? _mm512_setzero_ps() : _mm512_loadu_ps(q);
+          _mm512_storeu_ps(q, _mm512_add_ps(old, acc[g][j][v]));
         }
       }
   }

@@ -15,6 +15,7 @@
 #include "lookaround/nn/kernels/scratch.hpp"
 #include "lookaround/nn/kernels/tap_conv.hpp"
 #include "lookaround/nn/kernels/tap_conv_bf16.hpp"
+#include "lookaround/nn/kernels/transpose.hpp"
 #include "lookaround/nn/precision.hpp"
 
 namespace lookaround::nn::kernels {
@@ -141,8 +142,8 @@ class DirectTransposedConv {
     bf16* steps =
         bf16_grad ? scratch<buffer::PaddedGradientSteps, bf16>(per * padded * 2) : nullptr;
     S* sums = db ? scratch<buffer::BiasGradPartials, S>(batch * g_.channels) : nullptr;
+    // The first chunk's tiles overwrite dwt: zeroing its MBs first ran on one thread.
     S* dwt = dw ? scratch<buffer::ChannelsLastWeightGrad, S>(Eigen::Index{cols} * pad_c) : nullptr;
-    if (dwt) std::fill(dwt, dwt + Eigen::Index{cols} * pad_c, S(0));
     const int blocks = pad_c / TapShape<S>::block, groups = (g_.channels + group - 1) / group;
     for (Eigen::Index b0 = 0; b0 < batch; b0 += chunk) {
       const int n = static_cast<int>(std::min<Eigen::Index>(chunk, batch - b0));
@@ -165,8 +166,7 @@ class DirectTransposedConv {
         if (!xt) return;
         S* t = xt + j * grad;
         if (pad_c != grid_c_) std::fill(t, t + grad, S(0));
-        for (int c = 0; c < grid_c_; ++c)
-          for (Eigen::Index q = 0; q < n_pix; ++q) t[q * pad_c + c] = in[c * n_pix + q];
+        transpose(in, grid_c_, n_pix, n_pix, t, pad_c);
         if (rounds()) round_operands(t, grad);
       });
       if (!dwt) continue;
@@ -174,18 +174,16 @@ class DirectTransposedConv {
         const int cb = item / groups * TapShape<S>::block, c_lo = item % groups * group;
         const int c_hi = std::min(c_lo + group, g_.channels);
         if (bf16_grad)
-          weight_grad_bf16(steps, xt2, n, cb, c_lo, c_hi, dwt);
+          weight_grad_bf16(steps, xt2, n, cb, c_lo, c_hi, dwt, b0 == 0);
         else
           down_.accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w, dyp, xt, n, cb,
-                                       c_lo, c_hi, dwt);
+                                       c_lo, c_hi, dwt, b0 == 0);
       });
     }
     if (sums)
       for (Eigen::Index b = 0; b < batch; ++b)
         for (int c = 0; c < g_.channels; ++c) db[c] += sums[b * g_.channels + c];
-    if (!dw) return;
-    for (int o = 0; o < grid_c_; ++o)
-      for (Eigen::Index t = 0; t < cols; ++t) dw[o * cols + t] += dwt[t * pad_c + o];
+    if (dw && batch > 0) add_weight_grad(dwt, dw);
   }
 
  private:
@@ -236,14 +234,33 @@ class DirectTransposedConv {
     (void)gp, (void)in, (void)steps, (void)pairs;
   }
   void weight_grad_bf16(const bf16* steps, const bf16* pairs, int n, int cb, int c_lo, int c_hi,
-                        S* dwt) const {
+                        S* dwt, bool overwrite) const {
 #if LOOKAROUND_BF16_KERNELS
     if constexpr (std::is_same_v<S, float>) {
       return TapShapeBf16(down_).accumulate_weight_grad(g_.kernel, g_.stride, g_.grid_h, g_.grid_w,
-                                                        steps, pairs, n, cb, c_lo, c_hi, dwt);
+                                                        steps, pairs, n, cb, c_lo, c_hi, dwt,
+                                                        overwrite);
     }
 #endif
-    (void)steps, (void)pairs, (void)n, (void)cb, (void)c_lo, (void)c_hi, (void)dwt;
+    (void)steps, (void)pairs, (void)n, (void)cb, (void)c_lo, (void)c_hi, (void)dwt, (void)overwrite;
+  }
+
+  /// dw[o, t] += dwt[t, o] (dwt: cols x pad_c, channels-last): 16 taps of every output channel
+  /// per item, transposed by registers. One thread walking dwt across its rows took a tenth
+  /// of the weight gradient's time while the other waited.
+  void add_weight_grad(const S* dwt, S* dw) const {
+    const int cols = g_.channels * g_.kernel * g_.kernel, pad_c = down_.out_c_pad;
+    constexpr int taps = 16;
+    for_each_item((cols + taps - 1) / taps, [&](int item) {
+      const int t0 = item * taps, n = std::min(taps, cols - t0);
+      S* block = scratch<buffer::WeightGradTile, S>(Eigen::Index{grid_c_} * taps);
+      transpose(dwt + Eigen::Index{t0} * pad_c, n, grid_c_, pad_c, block, taps);
+      for (int o = 0; o < grid_c_; ++o) {
+        S* row = dw + Eigen::Index{o} * cols + t0;
+        const S* from = block + Eigen::Index{o} * taps;
+        for (int j = 0; j < n; ++j) row[j] += from[j];
+      }
+    });
   }
 
   /// dx of one sample from its padded output gradient gp, by the kernels precision_ picks.
