@@ -36,17 +36,17 @@ struct ChannelsLastGradient {};    ///< an output gradient transposed to channel
 struct ChannelsLastInput {};       ///< a layer's input transposed to channels-last
 struct WeightGradPartials {};      ///< per-item partial weight gradients of the direct kernels
 struct ChannelsLastWeightGrad {};  ///< a weight gradient, channels-last, before it is put in place
-struct WeightGradTile {};       ///< some taps of a channels-last weight gradient, put back in place
-struct BiasGradPartials {};     ///< per-item partial bias gradients of the direct kernels
-struct TapPartialSums {};       ///< a tap pass's sums over earlier chunks of input channels
-struct MaskedGradient {};       ///< an output gradient times an activation's derivative
-struct PoolPhases {};           ///< a plane's columns split by phase (column mod stride)
-struct PackedWeightsBf16 {};    ///< weights packed in channel pairs of bf16
-struct PaddedImageBf16 {};      ///< a zero-bordered image in channel pairs of bf16
-struct PaddedGradientBf16 {};   ///< a zero-bordered output gradient in channel pairs of bf16
-struct PaddedGradientSteps {};  ///< a padded output gradient in bf16 pairs one stride apart
-struct ChannelsLastInputBf16 {};  ///< a layer's input, channels-last, in bf16 pairs of columns
-struct PoolRow {};                ///< one row of window sums or spread gradients
+struct WeightGradTile {};          ///< a few taps of ChannelsLastWeightGrad, back in place
+struct BiasGradPartials {};        ///< per-item partial bias gradients of the direct kernels
+struct TapPartialSums {};          ///< a tap pass's sums over earlier chunks of input channels
+struct MaskedGradient {};          ///< an output gradient times an activation's derivative
+struct PoolPhases {};              ///< a plane's columns split by phase (column mod stride)
+struct PackedWeightsBf16 {};       ///< weights packed in channel pairs of bf16
+struct PaddedImageBf16 {};         ///< a zero-bordered image in channel pairs of bf16
+struct PaddedGradientBf16 {};      ///< a zero-bordered output gradient in channel pairs of bf16
+struct PaddedGradientSteps {};     ///< a padded output gradient in bf16 pairs one stride apart
+struct ChannelsLastInputBf16 {};   ///< a layer's input, channels-last, in bf16 pairs of columns
+struct PoolRow {};                 ///< one row of window sums or spread gradients
 }  // namespace buffer
 
 }  // namespace lookaround::nn::kernels

@@ -123,7 +123,7 @@ struct TapShape {
   /// `overwrite`: the tile's old contents are taken as zero (0 + sum is stored: the same bits
   /// as adding to a zeroed dwt, without zeroing it first).
   void accumulate_weight_grad(int k, int step, int rows, int cols, const S* xp, const S* dyt, int n,
-                              int cb, int c_lo, int c_hi, S* dwt, bool overwrite = false) const {
+                              int cb, int c_lo, int c_hi, S* dwt, bool overwrite) const {
     const GradArgs a{rows, cols, step, n, xp, dyt, dwt, overwrite};
     with_constant<1, max_kernel>(k, [&](auto kernel) {
       for (int c = c_lo; c < c_hi; ++c) weight_grad<decltype(kernel)::value>(a, cb, c);

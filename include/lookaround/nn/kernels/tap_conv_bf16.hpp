@@ -41,8 +41,7 @@ class TapShapeBf16 {
   /// gradients, channels-last, each channel's values of columns 2b and 2b + 1 side by side
   /// (rows of pair_columns(cols)).
   void accumulate_weight_grad(int k, int step, int rows, int cols, const bf16* xs, const bf16* dyt,
-                              int n, int cb, int c_lo, int c_hi, float* dwt,
-                              bool overwrite = false) const {
+                              int n, int cb, int c_lo, int c_hi, float* dwt, bool overwrite) const {
     const GradArgs a{rows, cols, step, n, xs, dyt, dwt, overwrite};
     with_constant<1, TapShape<float>::max_kernel>(k, [&](auto kernel) {
       for (int c = c_lo; c < c_hi; ++c) weight_grad<decltype(kernel)::value>(a, cb, c);
