@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
       "Without --data it uses procedural objects.",
       full, quick, defaults,
       [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed,
-         const adapters::ExperimentFlags&) {
+         const adapters::ExperimentFlags& flags) {
         ObjectDatasetOptions seen;
         seen.train = train;
         seen.val = val;
@@ -59,16 +59,29 @@ int main(int argc, char** argv) {
         d.train = make_object_dataset<modelnet>(ObjectGroup::training, seen);
         d.test = make_object_dataset<modelnet>(ObjectGroup::heldout, unseen).test.viewgrids;
         d.test_description = "objects of held-out categories";
-        // Transfer: the held-out group again with the test's seed (the same test objects, now
-        // with their labels) and training objects for model A from the group's own train stream.
-        d.transfer = [seed, test](bool quick) {
+        // Transfer: the held-out group again with the test's seed (its first `test` objects are
+        // the evaluation's, now with their labels; each object is drawn from its own index) and
+        // training objects for model A from the group's own train stream. More test objects than
+        // the evaluation's 96: a recognition column over 96 objects moves 2-3 points by chance,
+        // as much as the gaps between methods (README, Table 1 on objects).
+        const std::size_t transfer_test =
+            flags.given("transfer-test")
+                ? static_cast<std::size_t>(adapters::flag_values::integer_in(
+                      "transfer-test", flags.value("transfer-test"), 1, 100000))
+                : (flags.quick() ? test : std::max<std::size_t>(test, 384));
+        d.transfer = [seed, transfer_test](bool quick) {
           ObjectDatasetOptions o;
           o.train = quick ? 48 : 384;
           o.val = quick ? 0 : 64;
-          o.test = test;
+          o.test = transfer_test;
           o.seed = seed + 1000;
           return make_object_dataset<modelnet>(ObjectGroup::heldout, o);
         };
         return d;
+      },
+      [](adapters::ExperimentFlags& flags) {
+        flags.option("transfer-test", "",
+                     "held-out objects the transfer columns test on, the evaluation's test "
+                     "objects first (default the larger of 384 and --test; --quick: --test)");
       });
 }

@@ -20,13 +20,17 @@ set(cases
     "--gae-lambda|0.5|--gae-lambda needs --advantage gae"
     "--seeds|0|--seeds must lie in 1 to 100, got 0"
     "--no-such-flag|1|no-such-flag")
-# The procedural scenes' own flag: the scenes program checks it, the objects program has none.
+# Each program's own data flags: the scenes' sun glow, the objects' transfer test set; neither
+# program takes the other's.
 if(PROGRAM MATCHES "sun360")
   list(APPEND cases "--sun-glow|1.5|--sun-glow must lie in [0, 1], got 1.5"
        "--sun-glow|bright|--sun-glow needs a number, got 'bright'"
-       "--sun-glow|nan|--sun-glow must be a finite number >= 0, got 'nan'")
+       "--sun-glow|nan|--sun-glow must be a finite number >= 0, got 'nan'"
+       "--transfer-test|384|transfer-test")
 else()
-  list(APPEND cases "--sun-glow|0.5|sun-glow")
+  list(APPEND cases "--sun-glow|0.5|sun-glow"
+       "--transfer-test|0|--transfer-test must lie in 1 to 100000, got 0"
+       "--transfer-test|many|--transfer-test needs an integer, got 'many'")
 endif()
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" parts "${case}")
