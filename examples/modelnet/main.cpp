@@ -19,13 +19,14 @@ int main(int argc, char** argv) {
   // spent 6-9 % of glimpses 2-4 on views they had just seen; with 4, lookaround's three-seed
   // mean went 21.01 -> 20.88, 4.8 -> 5.4 % below the best heuristic.
   defaults.model.revisit_prior = 4;
-  // Gentler sidekicks than published (README, Fig. S3 on objects): with the published bonus
-  // (0.0255) and t_sup = T - 1 both ended 0.7 above lookaround at 40 epochs (seed 1); with a
-  // third of the bonus halved every 15 epochs and t_sup = 2 dropping every 10, at 60 epochs,
-  // they ended -0.2 and +0.4 from it (two seeds). The schedules here are those scaled to 32.
+  // A third of the published reward bonus (0.0255: both sidekicks 0.7 above lookaround at 40
+  // epochs, seed 1), halved every 16 epochs, and the published t_sup = T - 1 dropping by one
+  // every 5 (README, the sidekicks' schedules under the revisit prior, three seeds each): halved
+  // every 4 / 8 / 16 / 32 epochs the reward sidekick ended at 21.04 / 20.98 / 20.76 / 20.82
+  // against lookaround's 20.88; t_sup = 2 lost 3 of 9 transfer columns, t_sup = 3 none.
   defaults.reward_sidekick.scale = 0.0085;
-  defaults.reward_sidekick.decay_every = 8;
-  defaults.demo_start = 2;
+  defaults.reward_sidekick.decay_every = 16;
+  defaults.demo_start = -1;  // T - 1, which follows --glimpses
   defaults.demo_drop_every = 5;
   // The paper's reward sidekick on ModelNet keeps 6 views and suppresses a radius of 2 (SUN360:
   // 4 and 1, the defaults).
