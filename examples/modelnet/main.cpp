@@ -65,16 +65,15 @@ int main(int argc, char** argv) {
         // training objects for model A from the group's own train stream. More test objects than
         // the evaluation's 96: a recognition column over 96 objects moves 2-3 points by chance,
         // as much as the gaps between methods (README, Table 1 on objects).
-        const std::size_t transfer_test =
-            flags.given("transfer-test")
-                ? static_cast<std::size_t>(adapters::flag_values::integer_in(
-                      "transfer-test", flags.value("transfer-test"), 1, 100000))
-                : (flags.quick() ? test : std::max<std::size_t>(test, 384));
-        d.transfer = [seed, transfer_test](bool quick) {
+        std::size_t given = 0;  // 0: not given (read now, so a bad value stops the run at once)
+        if (flags.given("transfer-test"))
+          given = static_cast<std::size_t>(adapters::flag_values::integer_in(
+              "transfer-test", flags.value("transfer-test"), 1, 100000));
+        d.transfer = [seed, test, given](bool quick) {
           ObjectDatasetOptions o;
           o.train = quick ? 48 : 384;
           o.val = quick ? 0 : 64;
-          o.test = transfer_test;
+          o.test = given > 0 ? given : quick ? test : std::max<std::size_t>(test, 384);
           o.seed = seed + 1000;
           return make_object_dataset<modelnet>(ObjectGroup::heldout, o);
         };
