@@ -65,13 +65,16 @@ int main(int argc, char** argv) {
         // training objects for model A from the group's own train stream. More test objects than
         // the evaluation's 96: a recognition column over 96 objects moves 2-3 points by chance,
         // as much as the gaps between methods (README, Table 1 on objects).
-        std::size_t given = 0;  // 0: not given (read now, so a bad value stops the run at once)
-        if (flags.given("transfer-test"))
-          given = static_cast<std::size_t>(adapters::flag_values::integer_in(
-              "transfer-test", flags.value("transfer-test"), 1, 100000));
-        d.transfer = [seed, test, given](bool quick) {
+        // Both read now (0: not given), so a bad value stops the run at once.
+        const auto read = [&flags](const char* name) -> std::size_t {
+          if (!flags.given(name)) return 0;
+          return static_cast<std::size_t>(
+              adapters::flag_values::integer_in(name, flags.value(name), 1, 100000));
+        };
+        const std::size_t given = read("transfer-test"), heads = read("transfer-train");
+        d.transfer = [seed, test, given, heads](bool quick) {
           ObjectDatasetOptions o;
-          o.train = quick ? 48 : 384;
+          o.train = heads > 0 ? heads : quick ? 48 : 384;
           o.val = quick ? 0 : 64;
           o.test = given > 0 ? given : quick ? test : std::max<std::size_t>(test, 384);
           o.seed = seed + 1000;
@@ -83,5 +86,8 @@ int main(int argc, char** argv) {
         flags.option("transfer-test", "",
                      "held-out objects the transfer columns test on, the evaluation's test "
                      "objects first (default the larger of 384 and --test; --quick: --test)");
+        flags.option("transfer-train", "",
+                     "held-out-group training objects model A's heads and the supervised "
+                     "policies learn from (default 384, --quick 48)");
       });
 }

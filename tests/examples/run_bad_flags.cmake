@@ -26,11 +26,13 @@ if(PROGRAM MATCHES "sun360")
   list(APPEND cases "--sun-glow|1.5|--sun-glow must lie in [0, 1], got 1.5"
        "--sun-glow|bright|--sun-glow needs a number, got 'bright'"
        "--sun-glow|nan|--sun-glow must be a finite number >= 0, got 'nan'"
-       "--transfer-test|384|transfer-test")
+       "--transfer-test|384|transfer-test"
+       "--transfer-train|1536|transfer-train")
 else()
   list(APPEND cases "--sun-glow|0.5|sun-glow"
        "--transfer-test|0|--transfer-test must lie in 1 to 100000, got 0"
-       "--transfer-test|many|--transfer-test needs an integer, got 'many'")
+       "--transfer-test|many|--transfer-test needs an integer, got 'many'"
+       "--transfer-train|200000|--transfer-train must lie in 1 to 100000, got 200000")
 endif()
 foreach(case IN LISTS cases)
   string(REPLACE "|" ";" parts "${case}")
