@@ -71,12 +71,15 @@ int main(int argc, char** argv) {
           return static_cast<std::size_t>(
               adapters::flag_values::integer_in(name, flags.value(name), 1, 100000));
         };
-        const std::size_t given = read("transfer-test"), heads = read("transfer-train");
-        d.transfer = [seed, test, given, heads](bool quick) {
+        const std::size_t test_objects = read("transfer-test"),
+                          head_objects = read("transfer-train");
+        d.transfer = [seed, test, test_objects, head_objects](bool quick) {
           ObjectDatasetOptions o;
-          o.train = heads > 0 ? heads : quick ? 48 : 384;
+          o.train = head_objects > 0 ? head_objects : quick ? 48 : 384;
           o.val = quick ? 0 : 64;
-          o.test = given > 0 ? given : quick ? test : std::max<std::size_t>(test, 384);
+          o.test = test_objects > 0 ? test_objects
+                   : quick          ? test
+                                    : std::max<std::size_t>(test, 384);
           o.seed = seed + 1000;
           return make_object_dataset<modelnet>(ObjectGroup::heldout, o);
         };
