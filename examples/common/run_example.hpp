@@ -12,6 +12,7 @@
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/evaluation/multi_run.hpp>
 #include <lookaround/experiment/experiment.hpp>
+#include <thread>
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
 #include <lookaround/adapters/model_weights.hpp>
 #endif
@@ -49,6 +50,15 @@ template <ViewgridGeometry G>
 using MakeData = std::function<ExampleData<G>(std::size_t, std::size_t, std::size_t, std::uint64_t,
                                               const adapters::ExperimentFlags&)>;
 
+/// --threads: 1 to 256 worker threads, 0 for every core (std::thread::hardware_concurrency).
+inline int thread_count_flag(const std::string& text) {
+  const long n = adapters::flag_values::integer("threads", text);
+  if (n < 0 || n > 256)
+    throw std::invalid_argument("--threads must lie in 0 (every core) to 256, got " + text);
+  return n == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
+                : static_cast<int>(n);
+}
+
 /// `data_flags` (may be empty) declares the data's own flags, which make_data reads.
 template <ViewgridGeometry G>
 int run_example(int argc, char** argv, const std::string& name, const std::string& summary,
@@ -83,7 +93,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   flags.option("data", "", "dataset file (.lkd native, .h5 HDF5) instead of procedural data");
   flags.option("train", "", "training viewgrids (procedural data)" + both(full.train, quick.train));
   flags.option("test", "", "test viewgrids" + both(full.test, quick.test));
-  flags.option("threads", "2", "worker threads");
+  flags.option("threads", "2", "worker threads, 1 to 256 (0: every core of this machine)");
   if (data_flags) data_flags(flags);
   try {
     app.parse(argc, argv);
@@ -99,7 +109,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     };
     ExperimentSettings s = flags.settings();
     const int seeds = flags.seeds();
-    set_thread_count(static_cast<int>(integer("threads", flags.value("threads"))));
+    training::check_options<G>(s.train);  // before any data is made
+    set_thread_count(thread_count_flag(flags.value("threads")));
 #ifdef LOOKAROUND_HAVE_MPI
     if (world.size() > 1 && s.train.micro_batches == 0)
       throw std::invalid_argument("running on " + std::to_string(world.size()) +

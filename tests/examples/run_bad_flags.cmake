@@ -9,7 +9,10 @@ set(cases
     "--reward-bonus|nan|--reward-bonus must be a finite number >= 0, got 'nan'"
     "--reward-bonus|-0.01|--reward-bonus must be a finite number >= 0"
     "--reward-decay-every|0|--reward-decay-every must lie in 1 to 1000000, got 0"
-    "--val-starts|-2|--val-starts must be >= 0"
+    "--val-starts|-2|val_starts must lie in 0 (every start view) to"
+    "--seed|-5|--seed must be >= 0, got -5"
+    "--threads|999|--threads must lie in 0 (every core) to 256, got 999"
+    "--threads|-1|--threads must lie in 0 (every core) to 256"
     "--forget-bias|inf|--forget-bias must be a finite number or off"
     "--reward|best|--reward must be final or reduction, got 'best'"
     "--glimpses|1|--glimpses must lie in 2 to 64, got 1"
@@ -23,13 +26,15 @@ set(cases
 # Each program's own data flags: the scenes' sun glow, the objects' transfer test set; neither
 # program takes the other's.
 if(PROGRAM MATCHES "sun360")
-  list(APPEND cases "--sun-glow|1.5|--sun-glow must lie in [0, 1], got 1.5"
+  list(APPEND cases "--val-starts|33|val_starts must lie in 0 (every start view) to 32 (the views"
+       "--sun-glow|1.5|--sun-glow must lie in [0, 1], got 1.5"
        "--sun-glow|bright|--sun-glow needs a number, got 'bright'"
        "--sun-glow|nan|--sun-glow must be a finite number >= 0, got 'nan'"
        "--transfer-test|384|transfer-test"
        "--transfer-train|1536|transfer-train")
 else()
-  list(APPEND cases "--sun-glow|0.5|sun-glow"
+  list(APPEND cases "--val-starts|61|val_starts must lie in 0 (every start view) to 60 (the views"
+       "--sun-glow|0.5|sun-glow"
        "--transfer-test|0|--transfer-test must lie in 1 to 100000, got 0"
        "--transfer-test|many|--transfer-test needs an integer, got 'many'"
        "--transfer-train|200000|--transfer-train must lie in 1 to 100000, got 200000")

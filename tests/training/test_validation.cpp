@@ -88,7 +88,12 @@ TEST_CASE("several seeded starts per viewgrid are the same episodes every time",
 TEST_CASE("validation options are checked", "[training]") {
   Model m;
   CHECK_THROWS_WITH(training::Trainer<G>(m, options(-1)),
-                    Catch::Contains("val_starts must be >= 0"));
+                    Catch::Contains("val_starts must lie in 0 (every start view) to"));
+  // More seeded passes than a viewgrid has views: refused, naming the bound.
+  CHECK_THROWS_WITH(
+      training::Trainer<G>(m, options(G::views + 1)),
+      Catch::Contains("to " + std::to_string(G::views) + " (the views of a viewgrid)"));
+  CHECK_NOTHROW(training::check_options<G>(options(G::views)));
   auto o = options(1);
   o.start_elevations = {4};
   CHECK_THROWS_WITH(training::Trainer<G>(m, o), Catch::Contains("start elevation 4 outside 0..3"));

@@ -113,7 +113,9 @@ class ExperimentFlags {
     s.init_from = v("init-from");
     if (!s.init_from.empty() && !std::filesystem::is_regular_file(s.init_from))
       throw std::invalid_argument("--init-from: no file " + v("init-from"));
-    t.seed = static_cast<std::uint64_t>(integer("seed", v("seed")));
+    const long seed = integer("seed", v("seed"));
+    if (seed < 0) throw std::invalid_argument("--seed must be >= 0, got " + v("seed"));
+    t.seed = static_cast<std::uint64_t>(seed);
     t.episode_length = integer_in("glimpses", v("glimpses"), 2, 64);  // 64: no typo runs for days
     if (given("eval-glimpses"))
       s.eval_glimpses =
@@ -129,10 +131,8 @@ class ExperimentFlags {
     t.policy_lr = real("policy-lr", v("policy-lr"));
     t.loss.reward_scale = real("reward-scale", v("reward-scale"));
     t.lr = real("lr", v("lr"));
+    // Its range depends on the geometry: training::check_options<G> checks it.
     t.val_starts = static_cast<int>(integer("val-starts", v("val-starts")));
-    if (t.val_starts < 0)
-      throw std::invalid_argument("--val-starts must be >= 0 (0 = every start view), got " +
-                                  std::to_string(t.val_starts));
     t.memory_forget_bias.reset();
     if (v("forget-bias") != "off") t.memory_forget_bias = real("forget-bias", v("forget-bias"));
     // Checked here, not when phase 2 starts minutes later.

@@ -43,6 +43,7 @@ class Experiment {
       throw std::invalid_argument("Experiment: eval_glimpses must be 0 (= T) or >= T = " +
                                   std::to_string(s_.episode_length()) + ", got " +
                                   std::to_string(s_.eval_glimpses));
+    training::check_options<G>(s_.train);
     fs::create_directories(s_.out);
     if (!s_.init_from.empty())
       initialize_ = [path = s_.init_from](Model& m) { model::load_weights(m, path); };

@@ -77,6 +77,27 @@ inline void check_micro_batches(const TrainOptions& o) {
                                 ") into pieces of at least 2 (BatchNorm)");
 }
 
+/// Throws std::invalid_argument naming the first option of `o` outside its range for
+/// geometry G: the one place TrainOptions are checked (the Trainer, the Experiment and the
+/// example programs' flags all call it, so a bad value stops a run before any work).
+template <ViewgridGeometry G>
+void check_options(const TrainOptions& o) {
+  const auto fail = [](const std::string& what) {
+    throw std::invalid_argument("Trainer: " + what);
+  };
+  if (o.episode_length < 1) fail("episode_length must be >= 1");
+  if (o.batch_size < 2) fail("batch_size must be >= 2 (BatchNorm)");
+  check_micro_batches(o);
+  // More seeded passes than a viewgrid has views repeats starts for nothing.
+  if (o.val_starts < 0 || o.val_starts > G::views)
+    fail("val_starts must lie in 0 (every start view) to " + std::to_string(G::views) +
+         " (the views of a viewgrid), got " + std::to_string(o.val_starts));
+  for (int e : o.start_elevations)
+    if (e < 0 || e >= G::elevations)
+      fail("start elevation " + std::to_string(e) + " outside 0.." +
+           std::to_string(G::elevations - 1));
+}
+
 struct EpochRecord {
   int epoch = 0;  ///< 1-based
   long iterations = 0;
@@ -103,17 +124,7 @@ class Trainer {
         reward_(std::move(reward)),
         imitate_(std::move(imitate)),
         rng_(o_.seed) {
-    if (o_.episode_length < 1) throw std::invalid_argument("Trainer: episode_length must be >= 1");
-    if (o_.batch_size < 2)
-      throw std::invalid_argument("Trainer: batch_size must be >= 2 (BatchNorm)");
-    check_micro_batches(o_);
-    if (o_.val_starts < 0)
-      throw std::invalid_argument("Trainer: val_starts must be >= 0 (0 = every start view), got " +
-                                  std::to_string(o_.val_starts));
-    for (int e : o_.start_elevations)
-      if (e < 0 || e >= G::elevations)
-        throw std::invalid_argument("Trainer: start elevation " + std::to_string(e) +
-                                    " outside 0.." + std::to_string(G::elevations - 1));
+    check_options<G>(o_);
     // The demonstration hook owns the cross-entropy scale of its steps.
     if constexpr (Imitate::active) o_.loss.imitation_weight = imitate_.weight();
     const bool phase2 = o_.episode_length > 1 && o_.freeze_sense_fuse;
