@@ -10,7 +10,8 @@ if(LOOKAROUND_WITH_OPENCV)
   list(APPEND adapter_libs lookaround::opencv)
 endif()
 if(LOOKAROUND_WITH_SAFETENSORS)
-  list(APPEND adapter_tests test_safetensors.cpp test_model_weights.cpp allocation_probe.cpp)
+  list(APPEND adapter_tests test_safetensors.cpp test_model_weights.cpp test_old_state_dicts.cpp
+    allocation_probe.cpp)
   list(APPEND adapter_libs lookaround::safetensors)
 endif()
 if(LOOKAROUND_WITH_CLI11)
@@ -25,4 +26,17 @@ if(adapter_tests)
   # Files a tools/ check reads with PyTorch (tools/weights/check_export.py).
   target_compile_definitions(test_adapters PRIVATE
     LOOKAROUND_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+endif()
+
+# The Python tools beside the adapter (tools/weights), run by Debian's python3 when it has the
+# modules they need: the converter's self-test needs python3-torch.
+find_program(LOOKAROUND_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(LOOKAROUND_WITH_SAFETENSORS AND LOOKAROUND_PYTHON3)
+  execute_process(COMMAND ${LOOKAROUND_PYTHON3} -c "import torch" RESULT_VARIABLE no_torch
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(no_torch EQUAL 0)
+    add_test(NAME tools.convert_published_selftest
+             COMMAND ${LOOKAROUND_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/weights/convert_published.py
+                     --selftest)
+  endif()
 endif()

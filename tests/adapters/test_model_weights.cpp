@@ -136,13 +136,14 @@ TEST_CASE("weights: a file that does not fit names the tensor", "[weights][malfo
       v, [](const std::string& n, auto&, Shape&) { return n == "fuse.2.bias" ? std::string() : n; },
       meta);
   CHECK_THROWS_WITH(load(missing), Contains("missing tensor 'fuse.2.bias'"));
+  // A prefix that is no known wrapper ("module." of DataParallel is stripped unasked).
   const auto wrapped = mw_rewrite(
-      v, [](const std::string& n, auto&, Shape&) { return "module." + n; }, meta);
+      v, [](const std::string& n, auto&, Shape&) { return "net." + n; }, meta);
   CHECK_THROWS_WITH(load(wrapped), Contains("missing tensor 'sense_im.0.weight'") &&
-                                       Contains("did you mean to strip the prefix 'module.'"));
+                                       Contains("did you mean to strip the prefix 'net.'"));
   MwModel stripped;
   const auto wrapped_view = parse_safetensors(wrapped.data(), wrapped.size());
-  CHECK_NOTHROW(load_safetensors_into(stripped, wrapped_view, {"module."}));
+  CHECK_NOTHROW(load_safetensors_into(stripped, wrapped_view, {"net."}));
   const auto extra = mw_rewrite(
       v,
       [](const std::string& n, auto&, Shape&) {

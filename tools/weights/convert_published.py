@@ -57,7 +57,14 @@ def load_published(path):
     original = pickle.Unpickler
     pickle.Unpickler = _Unpickler
     try:
-        obj = torch.load(path, map_location="cpu")
+        try:
+            obj = torch.load(path, map_location="cpu")
+        except UnicodeDecodeError:
+            # A Python 2 pickle (the published code runs on 2.7) holding raw byte strings, as
+            # numpy scalars and arrays pickle: latin1 is the encoding that keeps their bytes.
+            obj = torch.load(path, map_location="cpu", encoding="latin1")
+    except (pickle.UnpicklingError, EOFError, RuntimeError, ValueError) as e:
+        raise SystemExit("%s: not a PyTorch checkpoint (%s: %s)" % (path, type(e).__name__, e))
     finally:
         pickle.Unpickler = original
     opts = None
@@ -90,7 +97,7 @@ def option(opts, key):
     return opts.get(key) if isinstance(opts, dict) else getattr(opts, key, None)
 
 
-def convert(src, dst, mean=None):
+def convert(src, dst, mean=None, narrow=False):
     sd, opts, stripped = load_published(src)
     meta = {"source": os.path.basename(src), "normalize_decoder_input": "true"}
     for key in OPTIONS:
@@ -104,10 +111,24 @@ def convert(src, dst, mean=None):
     if option(opts, "mean_subtract") is False:
         print("warning: mean_subtract was off: the published decoder ends in ReLU, lookaround's in "
               "LeakyReLU(0.8); predictions will differ")
-    safetensors_io.write(dst, sd, meta)
-    print("%s -> %s: %d tensors%s" % (src, dst, len(sd),
-          "; stripped " + ", ".join(stripped) if stripped else ""))
+    notes = ["stripped " + ", ".join(stripped)] if stripped else []
+    bns = [k[:-len(".running_mean")] for k in sd if k.endswith(".running_mean")]
+    if bns and not any(k.endswith(".num_batches_tracked") for k in sd):
+        notes.append("no BatchNorm step counters (torch < 0.4.1): lookaround counts from 0")
+    if not any(k.startswith("critic.") for k in sd):
+        notes.append("no critic (baselineType 'average')")
+    dtypes = {k: narrowest(t) for k, t in sd.items() if t.is_floating_point()} if narrow else None
+    safetensors_io.write(dst, sd, meta, dtypes)
+    print("%s -> %s: %d tensors%s" % (src, dst, len(sd), "; " + "; ".join(notes) if notes else ""))
     return sd
+
+
+def narrowest(t):
+    """The narrowest of BF16, F16, F32 that holds every value of t exactly."""
+    for name, dtype in (("BF16", torch.bfloat16), ("F16", torch.float16)):
+        if torch.equal(t.to(dtype).float(), t.float()):
+            return name
+    return "F32"
 
 
 def selftest():
@@ -138,6 +159,66 @@ def selftest():
                 assert torch.equal(back[k].to(want[k].dtype), want[k]), k
             assert meta["mean"] == "1.0,2.0,3.0" and meta["published.actOnTime"] == "True", meta
     print("selftest: zip and legacy checkpoints converted, names stripped, values equal")
+    selftest_torch03(net)
+
+
+def selftest_torch03(net):
+    """The published code's own checkpoints: torch 0.3.1 under Python 2.7 (torch03_checkpoint)."""
+    import pickletools
+    from weights import torch03_checkpoint as t03
+    sd = {k: v.numpy() for k, v in net.state_dict().items()
+          if not k.endswith("num_batches_tracked") and not k.startswith("critic.")}
+    opts = t03.published_opts(4, 8, 3, 25, [119.16, 107.68, 95.12], [61.88, 61.72, 67.24])
+    fixture = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests",
+                           "fixtures", "weights", "published_small_torch03.net")
+    with tempfile.TemporaryDirectory() as d:
+        src = os.path.join(d, "model_best.net")
+        t03.write(src, sd, opts)
+        # The file is what 0.3.1 writes: Python 2 byte strings, _rebuild_tensor, CUDA storages.
+        with open(src, "rb") as f:
+            for _ in range(3):
+                pickle.load(f)
+            ops = {op.name for op, arg, _ in pickletools.genops(f)}
+            f.seek(0)
+            head = f.read(1 << 16)
+        assert {"SHORT_BINSTRING", "BINPERSID", "NEWOBJ", "GLOBAL"} <= ops, ops
+        assert "BINUNICODE" not in ops and b"_rebuild_tensor\n" in head, "not a Python 2 pickle"
+        assert b"torch.cuda\nFloatStorage" in head and b"cuda:0" in head
+        dst = src + ".safetensors"
+        convert(src, dst)
+        back, meta = safetensors_io.read(dst)
+        assert set(back) == set(sd), sorted(set(back) ^ set(sd))
+        for k in sd:  # the LSTM's views into one buffer come back as their own tensors
+            assert torch.equal(back[k], torch.from_numpy(sd[k])), k
+        assert not any(k.endswith("num_batches_tracked") or k.startswith("critic.") for k in back)
+        assert meta["mean"] == "119.16,107.68,95.12" and meta["published.baselineType"] == "average"
+        # PyTorch 1.13 itself takes the converted state dict, counting the BatchNorms from 0.
+        net2 = type(net)(4, 8, 3, 25, 32)
+        missing, unexpected = net2.load_state_dict(back, strict=False)
+        assert not unexpected and all(k.startswith("critic.") for k in missing), missing
+        assert int(net2.fuse[3].num_batches_tracked) == 0
+        # A damaged file is named, not a traceback.
+        bad = os.path.join(d, "damaged.net")
+        with open(src, "rb") as f, open(bad, "wb") as g:
+            g.write(f.read()[:5000])
+        try:
+            convert(bad, bad + ".safetensors")
+            raise AssertionError("a truncated checkpoint converted")
+        except SystemExit as e:
+            assert "not a PyTorch checkpoint" in str(e), e
+    if os.path.exists(fixture):  # the committed one holds published_small.safetensors' weights
+        with tempfile.TemporaryDirectory() as d:
+            convert(fixture, os.path.join(d, "f.safetensors"))
+            got, _ = safetensors_io.read(os.path.join(d, "f.safetensors"))
+            want, _ = safetensors_io.read(os.path.join(os.path.dirname(fixture),
+                                                      "published_small.safetensors"))
+            for k, v in want.items():
+                if k.endswith("num_batches_tracked") or k.startswith("critic."):
+                    assert k not in got, k
+                else:
+                    assert torch.equal(got[k], v), k
+    print("selftest: torch 0.3.1 / Python 2.7 checkpoints (legacy pickles, CUDA storages, a flat "
+          "LSTM buffer, no step counters, no critic) converted, values equal")
 
 
 if __name__ == "__main__":
@@ -145,11 +226,13 @@ if __name__ == "__main__":
     p.add_argument("src", nargs="?")
     p.add_argument("dst", nargs="?")
     p.add_argument("--mean", help="channel means, comma-separated (0-255 scale)")
+    p.add_argument("--narrow", action="store_true",
+                   help="store each tensor in the narrowest of BF16, F16, F32 holding it exactly")
     p.add_argument("--selftest", action="store_true")
     a = p.parse_args()
     if a.selftest:
         selftest()
     elif a.src and a.dst:
-        convert(a.src, a.dst, [float(x) for x in a.mean.split(",")] if a.mean else None)
+        convert(a.src, a.dst, [float(x) for x in a.mean.split(",")] if a.mean else None, a.narrow)
     else:
         p.error("give IN and OUT, or --selftest")

@@ -3,8 +3,10 @@
 // Part of lookaround::safetensors (needs nlohmann_json).
 #pragma once
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -85,8 +87,12 @@ template <ViewgridGeometry G, ActionSpaceType A, class S>
 std::vector<std::string> load_safetensors_into(model::LookAroundModel<G, A, S>& model,
                                                const SafetensorsView& v,
                                                const WeightsOptions& o = {}) {
-  const TensorShapes shapes = detail::shapes_of(v, o.strip_prefix);
-  const WeightsLayout l = detect_layout(shapes, v.metadata);
+  // A wrapper prefix on every name ("module." of nn.DataParallel) is stripped unasked.
+  const std::string found = o.strip_prefix.empty() ? layout_of(v).prefix : std::string();
+  const std::string strip = WeightsLayout::is_wrapper(found) ? found : o.strip_prefix;
+  const TensorShapes shapes = detail::shapes_of(v, strip);
+  WeightsLayout l = detect_layout(shapes, v.metadata);
+  if (strip != o.strip_prefix) l.prefix = strip;
   auto fail = [](const std::string& what) { throw SafetensorsError("weights: " + what); };
   if (l.channels && l.view_size && l.maps && l.actions && !l.template fits<G, A>()) {
     WeightsLayout want;
@@ -107,19 +113,42 @@ std::vector<std::string> load_safetensors_into(model::LookAroundModel<G, A, S>& 
   auto file_name = [&](const std::string& ours) {
     std::string n = ours;
     if (l.lstm == "lstm" && n.starts_with("aggregate.")) n = "lstm." + n.substr(10);
-    return o.strip_prefix + n;
+    return strip + n;
   };
   const std::set<std::string> vectors = detail::vector_names(model);
   auto all = model.parameters();
   nn::append_parameters(all, model.buffers());
+  // No critic at all: the published default (baselineType 'average') trains none. Deployment
+  // never computes it; training would start it afresh, so it is initialised as a new model's.
+  const bool no_critic = std::none_of(shapes.begin(), shapes.end(), [](const auto& s) {
+    return s.first.starts_with("critic.") || s.first.starts_with("critic_fuse.");
+  });
+  std::vector<nn::Parameter<S>*> fresh_all;
+  std::optional<model::LookAroundModel<G, A, S>> fresh;
+  if (no_critic) {
+    fresh.emplace(model.options());
+    Rng rng(1);
+    fresh->reset_parameters(rng);
+    fresh_all = fresh->parameters();
+    nn::append_parameters(fresh_all, fresh->buffers());
+  }
   std::set<std::string> used;
   std::vector<float> buffer;
-  for (auto* p : all) {
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    auto* p = all[k];
+    if (no_critic && (p->name.starts_with("critic.") || p->name.starts_with("critic_fuse."))) {
+      p->value = fresh_all[k]->value;
+      continue;
+    }
     const std::string fname = file_name(p->name);
     const SafetensorsTensor* t = v.find(fname);
+    const bool counter = p->name.ends_with(".num_batches_tracked");
+    if (!t && counter) {  // torch < 0.4.1 (the published code's): counted from 0, as PyTorch does
+      p->value.setZero();
+      continue;
+    }
     if (!t) fail("missing tensor '" + fname + "'" + detail::did_you_mean(p->name, shapes));
     used.insert(fname);
-    const bool counter = p->name.ends_with(".num_batches_tracked");
     if (!counter && t->dtype != "F32" && t->dtype != "F16" && t->dtype != "BF16" &&
         t->dtype != "F64")
       fail("tensor '" + fname + "' has dtype " + t->dtype + ", expected a float (F32, F16, BF16)");

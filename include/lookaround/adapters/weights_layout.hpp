@@ -33,11 +33,39 @@ struct WeightsLayout {
   int act_inputs = 0;     ///< 260 with the time input, 259 without, 261 with the azimuth too
   int critic_inputs = 0;  ///< as act_inputs; 0 when the file has no critic
   std::optional<bool> normalize_decoder_input;  ///< from __metadata__, when recorded
+  /// BatchNorm layers (by their running_mean) without a num_batches_tracked: a state dict of
+  /// torch < 0.4.1, as the published code's (torch 0.3.1) writes. Imported with the counter 0.
+  std::vector<std::string> counterless;
+
+  /// True for a prefix made of wrappers that add nothing to the names' meaning:
+  /// nn.DataParallel's / DistributedDataParallel's "module." and torch.compile's "_orig_mod.".
+  static bool is_wrapper(std::string p) {
+    if (p.empty()) return false;
+    while (!p.empty()) {
+      if (p.starts_with("module."))
+        p = p.substr(7);
+      else if (p.starts_with("_orig_mod."))
+        p = p.substr(10);
+      else
+        return false;
+    }
+    return true;
+  }
 
   /// One line per variant: which published network this is.
   std::vector<std::string> notes() const {
     std::vector<std::string> n;
-    if (!prefix.empty()) n.push_back("names carry the wrapper prefix '" + prefix + "'");
+    if (!prefix.empty())
+      n.push_back("names carry the prefix '" + prefix + "'" +
+                  (is_wrapper(prefix) ? std::string(" (nn.DataParallel / torch.compile): stripped")
+                                      : std::string()));
+    if (!counterless.empty()) {
+      std::string layers;
+      for (const auto& c : counterless) layers += (layers.empty() ? "" : ", ") + c;
+      n.push_back("BatchNorm step counters absent (" + layers +
+                  "; a torch < 0.4.1 state dict, as the published code's torch 0.3.1 writes): "
+                  "num_batches_tracked set to 0, as PyTorch's load_state_dict does");
+    }
     n.push_back("LSTM named '" + lstm + ".*'" +
                 (lstm == "aggregate" ? std::string(" (published)") : ", mapped to 'aggregate.*'"));
     auto head = [&](const char* name, int inputs) {
@@ -54,7 +82,10 @@ struct WeightsLayout {
         n.push_back(std::string(name) + " without the time input (" + name +
                     ".0.weight 128x259): mapped with a zero weight for t");
       else if (inputs == 0)
-        n.push_back(std::string(name) + ": none in the file");
+        n.push_back(std::string(name) + ": none in the file (published baselineType 'average')" +
+                    (std::string(name) == "critic"
+                         ? ": initialised as a new model's; deployment never computes it"
+                         : ""));
       else
         n.push_back(std::string(name) + ": " + std::to_string(inputs) + " inputs (unsupported)");
     };
@@ -134,6 +165,11 @@ inline WeightsLayout detect_layout(const TensorShapes& shapes,
   l.critic_inputs = detail::dim_or_zero(shapes, p + "critic.0.weight", 2, 1);
   if (auto it = metadata.find("normalize_decoder_input"); it != metadata.end())
     l.normalize_decoder_input = it->second == "true" || it->second == "1";
+  for (const auto& [name, shape] : shapes)
+    if (name.starts_with(p) && name.ends_with(".running_mean")) {
+      const std::string layer = name.substr(p.size(), name.size() - p.size() - 13);
+      if (!shapes.count(p + layer + ".num_batches_tracked")) l.counterless.push_back(layer);
+    }
   return l;
 }
 
