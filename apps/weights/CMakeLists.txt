@@ -4,8 +4,16 @@
 if(TARGET lookaround::safetensors)
   add_executable(lookaround_weights lookaround_weights.cpp)
   target_link_libraries(lookaround_weights PRIVATE lookaround::safetensors)
+  # export-onnx runs tools/weights/export_onnx.py: the source tree's, else the installed copy.
+  target_compile_definitions(lookaround_weights PRIVATE
+    LOOKAROUND_SOURCE_TOOLS="${PROJECT_SOURCE_DIR}/tools"
+    LOOKAROUND_INSTALLED_TOOLS="${CMAKE_INSTALL_FULL_DATADIR}/lookaround/tools")
   lookaround_warnings(lookaround_weights)
   install(TARGETS lookaround_weights RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/tools/weights/__init__.py
+                ${PROJECT_SOURCE_DIR}/tools/weights/safetensors_io.py
+                ${PROJECT_SOURCE_DIR}/tools/weights/export_onnx.py
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/lookaround/tools/weights)
 endif()
 if(TARGET lookaround::safetensors)
   add_executable(lookaround_inspect lookaround_inspect.cpp)

@@ -1,6 +1,7 @@
 // lookaround_weights: weights between PyTorch and lookaround. inspect a safetensors file or a
 // checkpoint, import safetensors (the published network's state_dict) into a native checkpoint,
-// export a checkpoint to safetensors that PyTorch's load_state_dict(strict=True) takes.
+// export a checkpoint to safetensors that PyTorch's load_state_dict(strict=True) takes, export the
+// deployed policy as an ONNX model (through tools/weights/export_onnx.py and python3-onnx).
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "describe_weights.hpp"
+#include "export_onnx.hpp"
 
 using namespace lookaround;
 namespace fs = std::filesystem;
@@ -17,6 +19,7 @@ const char* usage =
     "usage: lookaround_weights inspect FILE [--strip-prefix P]\n"
     "       lookaround_weights import IN.safetensors OUT.ckpt [--strip-prefix P]\n"
     "       lookaround_weights export IN.ckpt OUT.safetensors\n"
+    "       lookaround_weights export-onnx IN OUT.onnx [--part act|step] [--strip-prefix P]\n"
     "\n"
     "inspect  names, dtypes and shapes of a safetensors file or a lookaround checkpoint, the\n"
     "         variant of the published network it holds and the geometries it fits\n"
@@ -26,8 +29,13 @@ const char* usage =
     "         shapes; ACT/critic without the time input, an LSTM named lstm.* and a decoder on h\n"
     "         (recorded as __metadata__ normalize_decoder_input=false) are mapped\n"
     "export   a lookaround checkpoint -> safetensors under the published names and shapes\n"
+    "export-onnx  a checkpoint or safetensors file -> ONNX (opset 13, dynamic batch), built by\n"
+    "         tools/weights/export_onnx.py with python3-onnx and checked by onnx.checker:\n"
+    "         --part act (default): view, proprioception, time, h, c in; logits, probabilities,\n"
+    "         value, h_out, c_out out; --part step adds the prediction (DECODE)\n"
     "\n"
-    "  --strip-prefix P   remove P from every tensor name first (e.g. module.)\n"
+    "  --strip-prefix P   remove P from every tensor name first (module. is removed unasked)\n"
+    "  environment: LOOKAROUND_PYTHON (default /usr/bin/python3), LOOKAROUND_EXPORT_ONNX\n"
     "\n"
     "exit status: 0 done, 1 error (the message names the tensor or field), 2 bad command line\n";
 
@@ -38,6 +46,7 @@ struct UsageError : std::runtime_error {
 int run(int argc, char** argv) {
   std::vector<std::string> args;
   adapters::WeightsOptions o;
+  std::string part = "act";
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--help" || a == "-h") {
@@ -47,6 +56,10 @@ int run(int argc, char** argv) {
     if (a == "--strip-prefix") {
       if (k + 1 >= argc) throw UsageError("--strip-prefix needs a value");
       o.strip_prefix = argv[++k];
+    } else if (a == "--part") {
+      if (k + 1 >= argc) throw UsageError("--part needs act or step");
+      part = argv[++k];
+      if (part != "act" && part != "step") throw UsageError("--part is act or step, not " + part);
     } else if (a.starts_with("--")) {
       throw UsageError("unknown option " + a);
     } else {
@@ -55,6 +68,11 @@ int run(int argc, char** argv) {
   }
   if (args.empty()) throw UsageError("no command");
   const std::string cmd = args[0];
+  if (args.size() >= 2 && cmd != "export-onnx") apps::refuse_onnx_input(args[1]);
+  if (cmd == "export-onnx" && args.size() == 3) {
+    apps::export_onnx(args[1], args[2], part, o);
+    return 0;
+  }
   if (cmd == "inspect" && args.size() == 2) {
     if (adapters::is_native_checkpoint(args[1]))
       apps::describe_checkpoint(args[1]);

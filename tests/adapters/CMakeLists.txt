@@ -11,6 +11,7 @@ if(LOOKAROUND_WITH_OPENCV)
 endif()
 if(LOOKAROUND_WITH_SAFETENSORS)
   list(APPEND adapter_tests test_safetensors.cpp test_model_weights.cpp test_old_state_dicts.cpp
+    test_onnx_reference.cpp
     allocation_probe.cpp)
   list(APPEND adapter_libs lookaround::safetensors)
 endif()
@@ -39,4 +40,13 @@ if(LOOKAROUND_WITH_SAFETENSORS AND LOOKAROUND_PYTHON3)
              COMMAND ${LOOKAROUND_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/weights/convert_published.py
                      --selftest)
   endif()
+endif()
+
+# The ONNX export run by ONNX Runtime (tools/weights/onnx_check.sh): needs lookaround_weights,
+# python3-onnx, node and npm (it installs onnxruntime-node under the build folder); skipped
+# without them.
+if(LOOKAROUND_WITH_SAFETENSORS AND TARGET lookaround_weights)
+  add_test(NAME onnx.runtime COMMAND bash ${PROJECT_SOURCE_DIR}/tools/weights/onnx_check.sh
+                                     ${CMAKE_BINARY_DIR})
+  set_tests_properties(onnx.runtime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()

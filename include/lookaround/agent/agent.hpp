@@ -83,6 +83,10 @@ class Agent {
   }
   /// Action probabilities after the last glimpse.
   Tensor probabilities() const { return nn::Categorical<S>(cache_.logits).probs(); }
+  /// ACT's logits (1, A) after the last glimpse, and the LSTM state it left: what an exported
+  /// copy of the policy (tools/weights/export_onnx.py) is checked against.
+  const Tensor& logits() const { return cache_.logits; }
+  const typename Model::State& state() const { return state_; }
   int glimpses() const { return t_; }
   const std::array<double, G::channels>& mean() const { return mean_; }
   Model& model() { return model_; }
