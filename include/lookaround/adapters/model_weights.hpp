@@ -124,19 +124,19 @@ std::vector<std::string> load_safetensors_into(model::LookAroundModel<G, A, S>& 
     return s.first.starts_with("critic.") || s.first.starts_with("critic_fuse.");
   });
   std::vector<nn::Parameter<S>*> fresh_all;
-  std::optional<model::LookAroundModel<G, A, S>> fresh;
-  if (no_critic) {
-    fresh.emplace(model.options());
-    Rng rng(1);
-    fresh->reset_parameters(rng);
-    fresh_all = fresh->parameters();
-    nn::append_parameters(fresh_all, fresh->buffers());
-  }
+  std::optional<model::LookAroundModel<G, A, S>> fresh;  // made when first needed
   std::set<std::string> used;
   std::vector<float> buffer;
   for (std::size_t k = 0; k < all.size(); ++k) {
     auto* p = all[k];
     if (no_critic && (p->name.starts_with("critic.") || p->name.starts_with("critic_fuse."))) {
+      if (!fresh) {
+        fresh.emplace(model.options());
+        Rng rng(1);
+        fresh->reset_parameters(rng);
+        fresh_all = fresh->parameters();
+        nn::append_parameters(fresh_all, fresh->buffers());
+      }
       p->value = fresh_all[k]->value;
       continue;
     }
