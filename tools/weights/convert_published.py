@@ -91,6 +91,57 @@ def load_published(path):
     return sd, opts, sorted(stripped)
 
 
+def fold_visual_exploration(sd):
+    """A state dict of srama2512/visual-exploration's network (published_network.py,
+    VisualExplorationNetwork) -> lookaround's layout, exact in evaluation up to float rounding:
+    each BatchNorm before a ReLU folds into the Linear before it (W' = s W, b' = s (b - mean) +
+    beta, s = gamma / sqrt(var + 1e-5)); the heads' BatchNorm after the second ReLU, which
+    lookaround's layout has and this one lacks, becomes the identity (var + 1e-5 = 1 in float32).
+    Fine-tuning the result trains sidekicks' network, not this one. None for any other layout."""
+    if not ("fuse.1.running_mean" in sd and "fuse.4.running_mean" in sd and "fuse.3.weight" in sd):
+        return None
+    out, counters = {}, any(k.endswith("num_batches_tracked") for k in sd)
+
+    def fold(lin, bn, dst):
+        g, beta = sd[bn + ".weight"].double(), sd[bn + ".bias"].double()
+        s = g / torch.sqrt(sd[bn + ".running_var"].double() + 1e-5)
+        out[dst + ".weight"] = (sd[lin + ".weight"].double() * s[:, None]).float()
+        out[dst + ".bias"] = ((sd[lin + ".bias"].double() - sd[bn + ".running_mean"].double()) * s
+                              + beta).float()
+
+    def copy(src, dst, fields=("weight", "bias")):
+        for f in fields + (("num_batches_tracked",) if "running_mean" in fields and counters
+                           else ()):
+            out[dst + "." + f] = sd[src + "." + f]
+    bn_fields = ("weight", "bias", "running_mean", "running_var")
+    for k, v in sd.items():
+        if not k.startswith(("fuse.", "act.", "critic.")):
+            out[k] = v
+    fold("fuse.0", "fuse.1", "fuse.0")
+    copy("fuse.3", "fuse.2")
+    copy("fuse.4", "fuse.3", bn_fields)
+    for head in ("act", "critic"):
+        if head + ".0.weight" not in sd:
+            continue
+        fold(head + ".0", head + ".1", head + ".0")
+        fold(head + ".3", head + ".4", head + ".2")
+        out[head + ".4.weight"] = torch.ones(128)
+        out[head + ".4.bias"] = torch.zeros(128)
+        out[head + ".4.running_mean"] = torch.zeros(128)
+        out[head + ".4.running_var"] = torch.full((128,), 1.0 - 1e-5)
+        if counters:
+            out[head + ".4.num_batches_tracked"] = torch.tensor(0)
+        copy(head + ".6", head + ".5")
+    return {k: out[k] for k in sorted(out, key=_published_order)}
+
+
+def _published_order(name):
+    parts = name.split(".")
+    modules = ["sense_im", "sense_pro", "fuse", "aggregate", "lstm", "act", "critic", "decode"]
+    index = int(parts[1]) if len(parts) > 2 and parts[1].isdigit() else 0
+    return (modules.index(parts[0]) if parts[0] in modules else len(modules), index, name)
+
+
 def option(opts, key):
     if opts is None:
         return None
@@ -100,6 +151,10 @@ def option(opts, key):
 def convert(src, dst, mean=None, narrow=False):
     sd, opts, stripped = load_published(src)
     meta = {"source": os.path.basename(src), "normalize_decoder_input": "true"}
+    folded = fold_visual_exploration(sd)
+    if folded is not None:
+        sd = folded
+        meta["published.layout"] = "visual-exploration, BatchNorms before ReLU folded"
     for key in OPTIONS:
         v = option(opts, key)
         if v is not None:
@@ -112,6 +167,9 @@ def convert(src, dst, mean=None, narrow=False):
         print("warning: mean_subtract was off: the published decoder ends in ReLU, lookaround's in "
               "LeakyReLU(0.8); predictions will differ")
     notes = ["stripped " + ", ".join(stripped)] if stripped else []
+    if folded is not None:
+        notes.append("visual-exploration's network: its BatchNorms before ReLU folded into the "
+                     "Linears (the same function in evaluation)")
     bns = [k[:-len(".running_mean")] for k in sd if k.endswith(".running_mean")]
     if bns and not any(k.endswith(".num_batches_tracked") for k in sd):
         notes.append("no BatchNorm step counters (torch < 0.4.1): lookaround counts from 0")
@@ -160,6 +218,7 @@ def selftest():
             assert meta["mean"] == "1.0,2.0,3.0" and meta["published.actOnTime"] == "True", meta
     print("selftest: zip and legacy checkpoints converted, names stripped, values equal")
     selftest_torch03(net)
+    selftest_visual_exploration()
 
 
 def selftest_torch03(net):
@@ -219,6 +278,44 @@ def selftest_torch03(net):
                     assert torch.equal(got[k], v), k
     print("selftest: torch 0.3.1 / Python 2.7 checkpoints (legacy pickles, CUDA storages, a flat "
           "LSTM buffer, no step counters, no critic) converted, values equal")
+
+
+def selftest_visual_exploration():
+    """visual-exploration's network (BatchNorms before the ReLUs), saved as its train.py does
+    under torch 0.3.1, converts to lookaround's layout with the same outputs in evaluation."""
+    from weights import torch03_checkpoint as t03
+    from weights.published_network import (PublishedNetwork, VisualExplorationNetwork,
+                                           episode_inputs, run_episode)
+    gen = torch.Generator().manual_seed(5)
+    ve = VisualExplorationNetwork(4, 8, 3, 25, 32)
+    sd = ve.state_dict()
+    bns = {k[:-len(".running_mean")] for k in sd if k.endswith(".running_mean")}
+    with torch.no_grad():
+        for k, t in sd.items():
+            layer, field = k.rsplit(".", 1)
+            if field == "running_var":
+                t.copy_(0.5 + torch.rand(t.shape, generator=gen))
+            elif layer in bns and field != "num_batches_tracked":
+                t.copy_((1.0 if field == "weight" else 0.0) + 0.2 * torch.randn(t.shape, generator=gen))
+    old = {k: v.numpy() for k, v in sd.items() if not k.endswith("num_batches_tracked")}
+    with tempfile.TemporaryDirectory() as d:
+        src = os.path.join(d, "model_best.net")
+        t03.write(src, old, t03.published_opts(4, 8, 3, 25, [119.16, 107.68, 95.12],
+                                               [61.88, 61.72, 67.24], baseline="critic"))
+        convert(src, src + ".safetensors")
+        back, meta = safetensors_io.read(src + ".safetensors")
+    assert meta["published.layout"].startswith("visual-exploration"), meta
+    net = PublishedNetwork(4, 8, 3, 25, 32)
+    missing, unexpected = net.load_state_dict(back, strict=False)
+    assert not unexpected and all(k.endswith("num_batches_tracked") for k in missing), missing
+    worst = 0.0
+    inputs = episode_inputs(2, 3, 32, 4)
+    for want, got in zip(run_episode(ve, inputs), run_episode(net, inputs)):
+        for a, b in zip(want, got):
+            worst = max(worst, ((a - b).abs().max() / a.abs().max()).item())
+    assert worst < 1e-5, worst
+    print("selftest: visual-exploration's network (BatchNorms before ReLU) folded into "
+          "lookaround's layout: worst relative difference over an episode %.2g" % worst)
 
 
 if __name__ == "__main__":

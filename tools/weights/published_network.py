@@ -1,5 +1,6 @@
-"""The published look-around network (srama2512/visual-exploration base/base_policy.py and
-look-around/policy.py; sidekicks misc/models.py) for any view size the library builds, with the
+"""The published look-around network (srama2512/sidekicks misc/models.py; its decoder as
+visual-exploration's look-around/policy.py, whose base/base_policy.py adds BatchNorms:
+VisualExplorationNetwork below) for any view size the library builds, with the
 switches whose variants lookaround maps: ACT and critic with or without the time input, the LSTM
 named `aggregate` or `lstm`, the decoder on the L1-normalised h or on h. Module names and state_dict
 layout are the published ones; the view size only changes how many conv / up-conv stages exist."""
@@ -49,6 +50,26 @@ class PublishedNetwork(nn.Module):
         value = self.critic(act_in)
         decoded = self.decode(F.normalize(h, p=1, dim=1) if self.normalize else h)
         return probs, value, decoded.reshape(h.size(0), -1), hidden
+
+
+class VisualExplorationNetwork(PublishedNetwork):
+    """The network of srama2512/visual-exploration (the Science Robotics code: base/base_policy.py),
+    which differs from sidekicks' misc/models.py (PublishedNetwork, lookaround's layout) by a
+    BatchNorm after FUSE's first Linear and after each hidden Linear of ACT and the critic, before
+    the ReLU: fuse.{0 Linear, 1 BN, 3 Linear, 4 BN}, act.{0 Linear, 1 BN, 3 Linear, 4 BN, 6
+    Linear}. In evaluation each such BatchNorm is an affine map that folds into its Linear
+    (convert_published.py does), giving the PublishedNetwork layout."""
+    def __init__(self, N, M, C, A, H=32):
+        super().__init__(N, M, C, A, H)
+        self.fuse = nn.Sequential(nn.Linear(272, 256), nn.BatchNorm1d(256), nn.ReLU(),
+                                  nn.Linear(256, 256), nn.BatchNorm1d(256))
+
+        def head(out):
+            return nn.Sequential(nn.Linear(260, 128), nn.BatchNorm1d(128), nn.ReLU(),
+                                 nn.Linear(128, 128), nn.BatchNorm1d(128), nn.ReLU(),
+                                 nn.Linear(128, out))
+        self.act = head(A)
+        self.critic = head(1)
 
 
 def from_state_dict_shapes(sd, normalize=True):

@@ -36,6 +36,9 @@ struct WeightsLayout {
   /// BatchNorm layers (by their running_mean) without a num_batches_tracked: a state dict of
   /// torch < 0.4.1, as the published code's (torch 0.3.1) writes. Imported with the counter 0.
   std::vector<std::string> counterless;
+  /// __metadata__ published.layout, which tools/weights/convert_published.py records when it
+  /// folded visual-exploration's extra BatchNorms into the Linears.
+  std::string published_layout;
 
   /// True for a prefix made of wrappers that add nothing to the names' meaning:
   /// nn.DataParallel's / DistributedDataParallel's "module." and torch.compile's "_orig_mod.".
@@ -59,6 +62,9 @@ struct WeightsLayout {
       n.push_back("names carry the prefix '" + prefix + "'" +
                   (is_wrapper(prefix) ? std::string(" (nn.DataParallel / torch.compile): stripped")
                                       : std::string()));
+    if (!published_layout.empty())
+      n.push_back("converted from " + published_layout +
+                  " (published.layout): the same function in evaluation, sidekicks' layout");
     if (!counterless.empty()) {
       std::string layers;
       for (const auto& c : counterless) layers += (layers.empty() ? "" : ", ") + c;
@@ -165,6 +171,8 @@ inline WeightsLayout detect_layout(const TensorShapes& shapes,
   l.critic_inputs = detail::dim_or_zero(shapes, p + "critic.0.weight", 2, 1);
   if (auto it = metadata.find("normalize_decoder_input"); it != metadata.end())
     l.normalize_decoder_input = it->second == "true" || it->second == "1";
+  if (auto it = metadata.find("published.layout"); it != metadata.end())
+    l.published_layout = it->second;
   for (const auto& [name, shape] : shapes)
     if (name.starts_with(p) && name.ends_with(".running_mean")) {
       const std::string layer = name.substr(p.size(), name.size() - p.size() - 13);
