@@ -96,6 +96,12 @@ if(LOOKAROUND_WITH_SAFETENSORS)
   target_link_libraries(lookaround_safetensors INTERFACE lookaround nlohmann_json::nlohmann_json)
 endif()
 
+# ONNX export of the deployed policy (lookaround_weights export-onnx -> tools/weights/
+# export_onnx.py, python3-onnx) and its check by ONNX Runtime (ctest onnx.runtime: node, npm).
+# No C++ dependency: the library never reads or writes ONNX itself.
+option(LOOKAROUND_WITH_ONNX "lookaround_weights export-onnx and its ONNX Runtime test"
+       ${LOOKAROUND_WITH_SAFETENSORS})
+
 # The experiment's flags (adapters/cli11.hpp) through CLI11 (Debian's libcli11-dev,
 # header-only); ON by default when it is found. The example programs need it.
 find_package(CLI11 CONFIG QUIET)

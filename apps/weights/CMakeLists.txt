@@ -7,13 +7,16 @@ if(TARGET lookaround::safetensors)
   # export-onnx runs tools/weights/export_onnx.py: the source tree's, else the installed copy.
   target_compile_definitions(lookaround_weights PRIVATE
     LOOKAROUND_SOURCE_TOOLS="${PROJECT_SOURCE_DIR}/tools"
-    LOOKAROUND_INSTALLED_TOOLS="${CMAKE_INSTALL_FULL_DATADIR}/lookaround/tools")
+    LOOKAROUND_INSTALLED_TOOLS="${CMAKE_INSTALL_FULL_DATADIR}/lookaround/tools"
+    LOOKAROUND_HAVE_ONNX=$<BOOL:${LOOKAROUND_WITH_ONNX}>)
   lookaround_warnings(lookaround_weights)
   install(TARGETS lookaround_weights RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES ${PROJECT_SOURCE_DIR}/tools/weights/__init__.py
-                ${PROJECT_SOURCE_DIR}/tools/weights/safetensors_io.py
-                ${PROJECT_SOURCE_DIR}/tools/weights/export_onnx.py
-          DESTINATION ${CMAKE_INSTALL_DATADIR}/lookaround/tools/weights)
+  if(LOOKAROUND_WITH_ONNX)
+    install(FILES ${PROJECT_SOURCE_DIR}/tools/weights/__init__.py
+                  ${PROJECT_SOURCE_DIR}/tools/weights/safetensors_io.py
+                  ${PROJECT_SOURCE_DIR}/tools/weights/export_onnx.py
+            DESTINATION ${CMAKE_INSTALL_DATADIR}/lookaround/tools/weights)
+  endif()
 endif()
 if(TARGET lookaround::safetensors)
   add_executable(lookaround_inspect lookaround_inspect.cpp)

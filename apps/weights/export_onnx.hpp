@@ -51,6 +51,8 @@ inline std::filesystem::path export_onnx_script() {
 /// same plus DECODE's prediction).
 inline void export_onnx(const std::filesystem::path& in, const std::filesystem::path& out,
                         const std::string& part, const adapters::WeightsOptions& o) {
+  if (!LOOKAROUND_HAVE_ONNX)
+    throw std::runtime_error("export-onnx: built with LOOKAROUND_WITH_ONNX=OFF");
   refuse_onnx_input(in);
   const std::filesystem::path tmp = out.string() + ".weights.tmp";
   if (adapters::is_native_checkpoint(in)) {

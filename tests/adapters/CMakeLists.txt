@@ -45,7 +45,7 @@ endif()
 # The ONNX export run by ONNX Runtime (tools/weights/onnx_check.sh): needs lookaround_weights,
 # python3-onnx, node and npm (it installs onnxruntime-node under the build folder); skipped
 # without them.
-if(LOOKAROUND_WITH_SAFETENSORS AND TARGET lookaround_weights)
+if(LOOKAROUND_WITH_ONNX AND TARGET lookaround_weights)
   add_test(NAME onnx.runtime COMMAND bash ${PROJECT_SOURCE_DIR}/tools/weights/onnx_check.sh
                                      ${CMAKE_BINARY_DIR})
   set_tests_properties(onnx.runtime PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
