@@ -133,7 +133,7 @@ def format_row(name, ours, t1, t2, gflops=0.0, peak=0.0):
 
 
 def markdown_table(rows, peak):
-    """README's per-layer table from the rows compare_layers measured."""
+    """docs/speed.md's per-layer table from the rows compare_layers measured."""
     lines = ["| layer | ours ms | PyTorch best ms (threads) | PyTorch / ours | ours GFLOP/s | "
              "PyTorch GFLOP/s | ours, share of peak |",
              "|---|---:|---:|---:|---:|---:|---:|"]

@@ -7,21 +7,21 @@
 using namespace lookaround;
 
 int main(int argc, char** argv) {
-  // 32 epochs of rnd-actions and of lookaround, in bf16 (README): on objects the policy's lead
-  // over the heuristics grows with training (8 epochs: 0 to 6.6 %, 60: 8.8 to 13.1 %), and bf16
-  // DECODE pays for 32 within 30 minutes. rnd-actions trains as long, since the heuristics run
+  // 32 epochs of rnd-actions and of lookaround, in bf16 (docs/recipe.md): on objects the policy's
+  // lead over the heuristics grows with training (8 epochs: 0 to 6.6 %, 60: 8.8 to 13.1 %), and
+  // bf16 DECODE pays for 32 within 30 minutes. rnd-actions trains as long, since the heuristics run
   // on its model.
   const examples::ExampleSizes full{1024, 64, 96, 10, 32, 32, 32};
   const examples::ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
   defaults.model.precision = nn::Precision::bf16;
-  // The revisit prior (README, objects variants): without it the policies of seeds 2 and 3
+  // The revisit prior (docs/experiments/revisit-prior.md): without it the policies of seeds 2 and 3
   // spent 6-9 % of glimpses 2-4 on views they had just seen; with 4, lookaround's three-seed
   // mean went 21.01 -> 20.88, 4.8 -> 5.4 % below the best heuristic.
   defaults.model.revisit_prior = 4;
   // A third of the published reward bonus (0.0255: both sidekicks 0.7 above lookaround at 40
   // epochs, seed 1), halved every 16 epochs, and the published t_sup = T - 1 dropping by one
-  // every 5 (README, the sidekicks' schedules under the revisit prior, three seeds each): halved
+  // every 5 (docs/experiments/sidekick-schedules.md, three seeds each): halved
   // every 4 / 8 / 16 / 32 epochs the reward sidekick ended at 21.04 / 20.98 / 20.76 / 20.82
   // against lookaround's 20.88; t_sup = 2 lost 3 of 9 transfer columns, t_sup = 3 none.
   defaults.reward_sidekick.scale = 0.0085;
@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
         // the evaluation's, now with their labels; each object is drawn from its own index) and
         // training objects for model A from the group's own train stream. More test objects than
         // the evaluation's 96: a recognition column over 96 objects moves 2-3 points by chance,
-        // as much as the gaps between methods (README, Table 1 on objects).
+        // as much as the gaps between methods (docs/experiments/transfer-sizes.md).
         // Both read now (0: not given), so a bad value stops the run at once.
         const auto read = [&flags](const char* name) -> std::size_t {
           if (!flags.given(name)) return 0;

@@ -5,17 +5,18 @@
 using namespace lookaround;
 
 int main(int argc, char** argv) {
-  // 16 epochs of rnd-actions and of lookaround (README "Results"). Alone they did not widen
-  // lookaround's lead over the best heuristic (three seeds: 9.2 % at 12 epochs, 8.9 % at 16);
-  // with the entropy bonus below it is 10.8 %. rnd-actions trains as long as lookaround, since
-  // the heuristics run on its model.
+  // 16 epochs of rnd-actions and of lookaround (docs/experiments/scenes-16-epochs.md). Alone they
+  // did not widen lookaround's lead over the best heuristic (three seeds: 9.2 % at 12 epochs, 8.9 %
+  // at 16); with the entropy bonus below it is 10.8 %. rnd-actions trains as long as lookaround,
+  // since the heuristics run on its model.
   const examples::ExampleSizes full{1024, 64, 128, 10, 16, 16, 32};
   const examples::ExampleSizes quick{64, 16, 8, 1, 1, 1, 16};
   examples::ExperimentSettings defaults;
-  // The pole prior (README): without it the policy spent 55-77 % of glimpses 2-4 on the plain
-  // pole rows, with it 24-48 %, and every learned method's error fell (lookaround 8.43 -> 8.09).
+  // The pole prior (docs/experiments/pole-prior.md): without it the policy spent 55-77 % of
+  // glimpses 2-4 on the plain pole rows, with it 24-48 %, and every learned method's error fell
+  // (lookaround 8.43 -> 8.09).
   defaults.model.pole_prior = 2;
-  // An entropy bonus ten times the published one (1e-3, README "Policy variants, screened"):
+  // An entropy bonus ten times the published one (1e-3, docs/experiments/entropy-bonus.md):
   // lookaround alone lower on each of three seeds (mean lead over peek-saliency 8.9 -> 10.8 %).
   defaults.train.loss.entropy_coeff = 1e-3;
   // Gentler sidekicks than published, as on objects: a third of the reward bonus and
