@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(lookaround VERSION 0.1.0 DESCRIPTION "Learning where to look: active observation completion"
+project(lookaround VERSION 0.2.0 DESCRIPTION "Learning where to look: active observation completion"
         LANGUAGES CXX)
 
 option(LOOKAROUND_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
@@ -46,6 +46,33 @@ target_include_directories(lookaround INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(lookaround INTERFACE cxx_std_20)
 target_link_libraries(lookaround INTERFACE Eigen3::Eigen Threads::Threads)
+
+# lookaround::version() (include/lookaround/version.hpp) is checked in, so include/ works without
+# CMake: it must say this project's version.
+file(READ include/lookaround/version.hpp version_hpp)
+foreach(part major minor patch)
+  string(REGEX MATCH "version_${part} = ([0-9]+)" _ "${version_hpp}")
+  list(APPEND header_version ${CMAKE_MATCH_1})
+endforeach()
+list(JOIN header_version . header_version)
+string(FIND "${version_hpp}" "return \"${PROJECT_VERSION}\";" at)
+if(NOT header_version STREQUAL PROJECT_VERSION OR at EQUAL -1)
+  message(FATAL_ERROR "include/lookaround/version.hpp says ${header_version}, project() says "
+                      "${PROJECT_VERSION}: move both (and CHANGELOG.md)")
+endif()
+
+# The commit the build is made from (run.json, results.json): a header generated under the build
+# tree, at configure time and again at every build (rewritten only when the commit changes).
+set(LOOKAROUND_GENERATED_DIR ${PROJECT_BINARY_DIR}/generated)
+set(git_commit_hpp ${LOOKAROUND_GENERATED_DIR}/lookaround/git_commit.hpp)
+set(git_commit_args -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${git_commit_hpp} -P
+                    ${PROJECT_SOURCE_DIR}/cmake/lookaroundGitCommit.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${git_commit_args})
+add_custom_target(lookaround_git_commit ALL COMMAND ${CMAKE_COMMAND} ${git_commit_args}
+                  BYPRODUCTS ${git_commit_hpp} COMMENT "lookaround: the git commit" VERBATIM)
+add_dependencies(lookaround lookaround_git_commit)
+target_include_directories(lookaround INTERFACE $<BUILD_INTERFACE:${LOOKAROUND_GENERATED_DIR}>)
+install(FILES ${git_commit_hpp} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lookaround)
 
 install(TARGETS lookaround EXPORT lookaroundTargets)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

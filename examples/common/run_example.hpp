@@ -98,6 +98,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
                                : fallback;
     };
     ExperimentSettings s = flags.settings();
+    // run.json: every flag as read, the command line, and what made the data (compared on
+    // --resume with the settings; --threads is not: results do not depend on it).
+    s.program.flags = flags.recorded();
+    for (int k = 0; k < argc; ++k) s.program.command += (k ? " " : "") + std::string(argv[k]);
     const int seeds = flags.seeds();
     set_thread_count(static_cast<int>(integer("threads", flags.value("threads"))));
 #ifdef LOOKAROUND_HAVE_MPI
@@ -108,9 +112,20 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     if (!world.root()) s.train.progress = false;
 #endif
     const std::size_t train = sized("train", z.train), test = sized("test", z.test);
+    s.program.data = {{"file", evaluation::json_string(flags.value("data"))},
+                      {"train", std::to_string(train)},
+                      {"val", std::to_string(z.val)},
+                      {"test", std::to_string(test)}};
+    for (const std::string& f : flags.own_flags())
+      if (f != "data" && f != "train" && f != "test" && f != "threads")
+        s.program.data.emplace_back(
+            f, flags.value(f).empty() ? "null" : evaluation::json_string(flags.value(f)));
     // One run of the experiment: its data (procedural data follow the seed), stages, tables.
     const auto run_one = [&](ExperimentSettings s) {
       auto& t = s.train;
+      // A folder made with other settings stops here, before the data (a file's run checks once
+      // it is read, as its test size follows the file).
+      if (flags.value("data").empty()) experiment::check_resume(s);
       ExampleData<G> data;
       const double data_seconds = experiment::timed([&] {
         if (flags.value("data").empty()) {
@@ -166,12 +181,14 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
 #endif
       std::function<Dataset<G>()> transfer_data;
       if (data.transfer) transfer_data = [&] { return data.transfer(flags.quick()); };
+      ex.add_seconds("data", data_seconds);
       const evaluation::Results r = ex.run(data.train, data.test, transfer_data);
 #ifdef LOOKAROUND_HAVE_MPI
       if (!world.root()) return r;
 #endif
       std::printf("\nwall time: data %.0f s", data_seconds);
-      for (const auto& [stage, sec] : ex.seconds()) std::printf(", %s %.0f s", stage.c_str(), sec);
+      for (const auto& [stage, sec] : ex.seconds())
+        if (stage != "data") std::printf(", %s %.0f s", stage.c_str(), sec);
       std::printf("\nrun folder: %s\n", s.out.string().c_str());
       return r;
     };

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lookaround/evaluation/results.hpp"
@@ -65,18 +66,33 @@ class ExperimentFlags {
 
   /// A valued flag of the program's own (read back with value / given).
   void option(const std::string& flag, std::string fallback, const std::string& help) {
+    if (declared_) own_.push_back(flag);
     text_[flag] = std::move(fallback);
     auto* o = app_.add_option("--" + flag, text_[flag], help)->type_name("VALUE");
     if (!text_[flag].empty()) o->capture_default_str();
   }
   /// A switch of the program's own (read back with on).
   void flag(const std::string& flag, const std::string& help) {
+    if (declared_) own_.push_back(flag);
     app_.add_flag("--" + flag, on_[flag], help);
   }
   const std::string& value(const std::string& flag) const { return text_.at(flag); }
   bool on(const std::string& flag) const { return on_.at(flag); }
   bool given(const std::string& flag) const { return app_.count("--" + flag) > 0; }
   bool quick() const { return on("quick"); }
+  /// The flags the program declared with option() and flag(), beyond the experiment's.
+  const std::vector<std::string>& own_flags() const { return own_; }
+  /// Every flag's value as read, defaults included, for run.json: a switch true or false, a
+  /// valued flag its text (null: not given and no default text, so the program's default holds,
+  /// which the settings record resolved).
+  std::vector<std::pair<std::string, std::string>> recorded() const {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (const auto& [f, v] : text_)
+      out.emplace_back(f, v.empty() ? "null" : evaluation::json_string(v));
+    for (const auto& [f, v] : on_) out.emplace_back(f, v ? "true" : "false");
+    std::sort(out.begin(), out.end());
+    return out;
+  }
   /// --seeds: how many runs of consecutive seeds the program makes (1: one run).
   int seeds() const { return flag_values::integer_in("seeds", value("seeds"), 1, 100); }
 
@@ -109,7 +125,8 @@ class ExperimentFlags {
     auto& t = s.train;
     const auto v = [&](const std::string& f) -> const std::string& { return value(f); };
     s.out = v("out");
-    s.resume = on("resume");
+    s.resume_changed = on("resume-changed");
+    s.resume = on("resume") || s.resume_changed;
     s.init_from = v("init-from");
     if (!s.init_from.empty() && !std::filesystem::is_regular_file(s.init_from))
       throw std::invalid_argument("--init-from: no file " + v("init-from"));
@@ -229,7 +246,13 @@ class ExperimentFlags {
     const auto num = [](double x) { return evaluation::format_number(x, "%g"); };
     option("out", f.out.string(), "run folder (tables, plots, pictures, checkpoints, CSVs)");
     flag("quick", "a small run of a few minutes (what CI's smoke test runs)");
-    flag("resume", "load every stage the run folder already finished instead of training it");
+    flag("resume",
+         "load every stage the run folder already finished instead of training it; refused "
+         "when its run.json names other settings (--threads, --quiet and --out may differ)");
+    flag("resume-changed",
+         "--resume even where settings differ from the folder's run.json: finished stages load "
+         "as they are (delete the <stage>.done of each stage a change affects); run.json "
+         "records every change");
     option("init-from", "",
            "checkpoint or safetensors file the one-view model starts from instead of a random "
            "draw (published --load_model)");
@@ -344,12 +367,15 @@ class ExperimentFlags {
            "the whole batch at once); needed under mpirun -np K > 1, and results then do not "
            "depend on K");
     flag("quiet", "no progress output");
+    declared_ = true;
   }
 
   CLI::App& app_;
   experiment::ExperimentSettings full_, quick_;
   std::map<std::string, std::string> text_;  ///< every valued flag, as text
   std::map<std::string, bool> on_;           ///< every switch
+  std::vector<std::string> own_;             ///< the program's own flags
+  bool declared_ = false;                    ///< the experiment's flags are declared
 };
 
 }  // namespace lookaround::adapters

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lookaround/evaluation/episode_errors.hpp"
@@ -137,14 +138,17 @@ inline void print_table(std::ostream& out, const Results& r,
 
 /// {"methods": {"<name>": {"average": ..., "average_sem": ..., "adversarial": ...,
 /// "adversarial_sem": ..., "per_t": [...], "per_t_sem": [...]}, ...}}; a standard error is null
-/// where unknown.
-inline std::string to_json(const Results& r) {
+/// where unknown. `fields` (name, JSON value) come first, e.g. the version and commit.
+inline std::string to_json(const Results& r,
+                           const std::vector<std::pair<std::string, std::string>>& fields = {}) {
   const auto list = [](const std::vector<double>& x) {
     std::string out = "[";
     for (std::size_t t = 0; t < x.size(); ++t) out += (t ? ", " : "") + json_number(x[t]);
     return out + "]";
   };
-  std::string out = "{\n  \"methods\": {";
+  std::string out = "{\n";
+  for (const auto& [name, value] : fields) out += "  " + json_string(name) + ": " + value + ",\n";
+  out += "  \"methods\": {";
   for (std::size_t k = 0; k < r.names().size(); ++k) {
     const MethodResult& m = r.at(r.names()[k]);
     out += k ? ",\n" : "\n";
@@ -186,8 +190,9 @@ inline std::string to_csv(const Results& r, const std::string& baseline = "one-v
   return out;
 }
 
-inline void write_json(const std::filesystem::path& path, const Results& r) {
-  detail::write_text(path, to_json(r), "write_json");
+inline void write_json(const std::filesystem::path& path, const Results& r,
+                       const std::vector<std::pair<std::string, std::string>>& fields = {}) {
+  detail::write_text(path, to_json(r, fields), "write_json");
 }
 inline void write_csv(const std::filesystem::path& path, const Results& r,
                       const std::string& baseline = "one-view") {

@@ -15,6 +15,7 @@
 #include "lookaround/evaluation/results.hpp"
 #include "lookaround/evaluation/trajectories.hpp"
 #include "lookaround/experiment/methods.hpp"
+#include "lookaround/experiment/run_record.hpp"
 #include "lookaround/policies/learned_policy.hpp"
 #include "lookaround/policies/random_policy.hpp"
 
@@ -67,7 +68,7 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
 
   if (!ex.communicator().root()) return r;  // rank 0 alone prints and writes
   evaluation::print_table(std::cout, r);
-  evaluation::write_json(s.out / "results.json", r);
+  evaluation::write_json(s.out / "results.json", r, version_fields());
   evaluation::write_csv(s.out / "results.csv", r);
   evaluation::write_error_plot(s.out / "error_vs_glimpse.png", r);
   evaluation::write_trajectories<G, typename Ex::Model::actions>(s.out / "trajectories.json",

@@ -16,9 +16,11 @@
 #include <vector>
 
 #include "lookaround/core/communicator.hpp"
+#include "lookaround/core/parallel.hpp"
 #include "lookaround/evaluation/convergence_plot.hpp"
 #include "lookaround/experiment/evaluation_stage.hpp"
 #include "lookaround/experiment/methods.hpp"
+#include "lookaround/experiment/run_record.hpp"
 #include "lookaround/experiment/settings.hpp"
 #include "lookaround/experiment/stage_record.hpp"
 #include "lookaround/experiment/transfer_stage.hpp"
@@ -43,6 +45,7 @@ class Experiment {
       throw std::invalid_argument("Experiment: eval_glimpses must be 0 (= T) or >= T = " +
                                   std::to_string(s_.episode_length()) + ", got " +
                                   std::to_string(s_.eval_glimpses));
+    resume_ = check_resume(s_);  // a folder made with other settings: refused before any work
     fs::create_directories(s_.out);
     if (!s_.init_from.empty())
       initialize_ = [path = s_.init_from](Model& m) { model::load_weights(m, path); };
@@ -70,6 +73,16 @@ class Experiment {
   /// transfer stage on `transfer_data()` (unset: `data`, whose test split then needs labels).
   evaluation::Results run(const Dataset<G>& data, const ViewgridBatch<G, std::uint8_t>& test,
                           const std::function<Dataset<G>()>& transfer_data = {}) {
+    record_.started = utc_time(std::time(nullptr));
+    record_.ended.clear();
+    record_.changed = resume_.changes;
+    if (comm_->root()) {
+      for (const auto& w : resume_.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+      for (const auto& c : resume_.changes)
+        std::fprintf(stderr, "--resume-changed: %s was %s, now %s\n", c.setting.c_str(),
+                     c.was.c_str(), c.now.c_str());
+    }
+    write_record();
     train_one_view(data);
     train_rnd_actions(data);
     train_baselines(data);
@@ -95,6 +108,8 @@ class Experiment {
         if (transfer_data) made = transfer_data();
         run_transfer(*this, made ? *made : data, data.mean(), s_.transfer);
       });
+    record_.ended = utc_time(std::time(nullptr));
+    write_record();
     return r;
   }
 
@@ -316,6 +331,10 @@ class Experiment {
   Model* rnd_rewards_model() { return rnd_rewards_ ? &*rnd_rewards_ : nullptr; }
   /// Wall-clock seconds per stage (a resumed stage: the seconds it took when it ran).
   const std::map<std::string, double>& seconds() const { return seconds_; }
+  /// Adds a step the caller timed (e.g. making the data) to seconds() and run.json.
+  void add_seconds(const std::string& step, double seconds) { seconds_[step] = seconds; }
+  /// What run() writes to run.json besides the settings, so far.
+  const RunRecord& run_record() const { return record_; }
   const ExperimentSettings& settings() const { return s_; }
 
  private:
@@ -329,6 +348,7 @@ class Experiment {
     if (s_.resume) rec = read_stage_record(done);
     if (rec && fs::exists(s_.out / rec->checkpoint)) {
       model::load_weights(model, s_.out / rec->checkpoint);
+      record_.resumed_stages.push_back(name);
       if (s_.train.progress)
         std::fprintf(stderr, "%s: resumed from %s\n", name.c_str(),
                      (s_.out / rec->checkpoint).string().c_str());
@@ -340,7 +360,16 @@ class Experiment {
     }
     seconds_[name] = rec->seconds;
     if (curve) curves_.push_back({name, rec->curve});
+    write_record();
     return *rec;
+  }
+  /// run.json as far as the run has come (rank 0 writes it).
+  void write_record() {
+    if (!comm_->root()) return;
+    record_.threads = thread_count();
+    record_.ranks = comm_->size();
+    record_.stage_seconds = seconds_;
+    write_run_record(s_, record_);
   }
 
   /// A fixed-policy stage's options: phase 2's without the policy's own rate and start
@@ -440,6 +469,8 @@ class Experiment {
   std::vector<double> rnd_curve_;
   std::vector<evaluation::Curve> curves_;
   std::map<std::string, double> seconds_;
+  ResumeCheck resume_;  ///< what check_resume found in the folder's run.json
+  RunRecord record_;
   std::function<void(Model&)> initialize_;
   Communicator* comm_ = &local_communicator();
 };

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "lookaround/evaluation/start_views.hpp"
 #include "lookaround/model/look_around_model.hpp"
@@ -48,13 +50,32 @@ struct TransferSettings {
   }
 };
 
+/// What a program adds to the run folder's run.json beyond ExperimentSettings
+/// (experiment/run_record.hpp). Entries are (name, JSON value) pairs.
+struct ProgramRecord {
+  /// What made the data and is in no setting (sizes, file, the data's own flags): compared on
+  /// --resume like the settings, under these names.
+  std::vector<std::pair<std::string, std::string>> data;
+  /// Each flag's value as the program read it, defaults included (null: the program's default,
+  /// which the settings hold resolved); for the reader, not compared.
+  std::vector<std::pair<std::string, std::string>> flags;
+  std::string command;  ///< the command line
+};
+
+/// Everything one run of the protocol is made with; run.json in the run folder records it all.
 struct ExperimentSettings {
   std::string name = "sun360";  ///< names the run (tables, the one-view cache)
   std::filesystem::path out = "runs/sun360";
   /// A stage whose outputs the run folder already holds (its `<label>.done` record and best
   /// checkpoint) is loaded instead of trained again; the evaluation and transfer always run.
-  /// The records do not hold the settings: resume with the ones the folder was made with.
+  /// The folder's run.json must name the same settings (those that can change a result,
+  /// experiment/run_record.hpp): otherwise the run stops before any work, naming the first that
+  /// differs. A folder without run.json (made before it existed) resumes with a warning.
   bool resume = false;
+  /// With resume: settings may differ from run.json's (each difference is printed and recorded
+  /// in run.json's "changed"); finished stages load as they are, so delete the `<label>.done` of
+  /// every stage the change affects.
+  bool resume_changed = false;
   /// A checkpoint (model/model_io.hpp) the one-view stage starts from instead of a random draw.
   fs::path init_from;
   /// A run folder whose finished one-view stage this run loads instead of training its own
@@ -105,6 +126,7 @@ struct ExperimentSettings {
   /// paper drops it every 50 of its ~1000 epochs, a schedule a few-epoch run cannot keep).
   int demo_drop_every = 0;
   TransferSettings transfer;
+  ProgramRecord program;  ///< the program's own part of run.json (empty: a library caller's)
 
   int episode_length() const { return train.episode_length; }
   int eval_episode_length() const { return eval_glimpses > 0 ? eval_glimpses : episode_length(); }

@@ -17,6 +17,7 @@
 
 #include "lookaround/evaluation/results.hpp"
 #include "lookaround/experiment/methods.hpp"
+#include "lookaround/experiment/run_record.hpp"
 #include "lookaround/experiment/settings.hpp"
 #include "lookaround/policies/learned_policy.hpp"
 #include "lookaround/policies/random_policy.hpp"
@@ -231,7 +232,10 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   std::cout << '\n' << md.str();
   std::ofstream(s.out / "transfer.md") << md.str();
   std::ofstream json(s.out / "transfer.json");
-  json << "{\n  \"dataset\": " << evaluation::json_string(s.name) << ",\n  \"glimpses\": " << T
+  json << "{\n";
+  for (const auto& [key, value] : version_fields())  // which build made the numbers
+    json << "  " << evaluation::json_string(key) << ": " << value << ",\n";
+  json << "  \"dataset\": " << evaluation::json_string(s.name) << ",\n  \"glimpses\": " << T
        << ",\n  \"methods\": [\n";
   for (std::size_t k = 0; k < rows.size(); ++k) {
     json << "    {\"name\": " << evaluation::json_string(rows[k].first) << ", \"scores\": {";
