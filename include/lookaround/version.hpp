@@ -10,6 +10,8 @@ inline constexpr int version_minor = 2;  ///< each release of user-visible chang
 inline constexpr int version_patch = 0;  ///< fixes only
 
 /// "major.minor.patch", e.g. "0.2.0" (CHANGELOG.md says what each one changed).
-constexpr const char* version() { return "0.2.0"; }
+constexpr const char* version() {
+  return "0.2.0";
+}
 
 }  // namespace lookaround

@@ -16,4 +16,17 @@ set_tests_properties(consumer.configure PROPERTIES FIXTURES_REQUIRED consumer_in
 set_tests_properties(consumer.build PROPERTIES FIXTURES_REQUIRED consumer_configured
                      FIXTURES_SETUP consumer_built TIMEOUT 300)
 set_tests_properties(consumer.run PROPERTIES FIXTURES_REQUIRED consumer_built
-                     PASS_REGULAR_EXPRESSION "consumer ok")
+                     PASS_REGULAR_EXPRESSION
+                     "consumer ok \\(lookaround ${PROJECT_VERSION} at ([0-9a-f]+(-dirty)?|unknown)\\)")
+
+# The installed lookaroundConfigVersion.cmake (SameMinorVersion): a request for another minor or
+# major version, older or newer (0.1, 0.3, 1.0 against 0.2.x), must refuse to configure.
+foreach(request 0.1 0.3 1.0)
+  string(REPLACE "." "_" name ${request})
+  add_test(NAME consumer.refuses_${name}
+           COMMAND ${CMAKE_COMMAND} -DREQUEST=${request} -DVERSION=${PROJECT_VERSION}
+                   -DPREFIX=${prefix} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/project
+                   -DBUILD=${CMAKE_CURRENT_BINARY_DIR}/build_${name}
+                   -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/refuses.cmake)
+  set_tests_properties(consumer.refuses_${name} PROPERTIES FIXTURES_REQUIRED consumer_installed)
+endforeach()

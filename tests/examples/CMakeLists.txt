@@ -22,6 +22,15 @@ if(TARGET lookaround_sun360)
                        LABELS smoke TIMEOUT 600 COST 90)
 endif()
 
+# run.json, and --resume refusing other settings but not another thread count (~40 s).
+if(TARGET lookaround_sun360)
+  add_test(NAME examples.sun360_resume
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_resume -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_resume.cmake)
+  set_tests_properties(examples.sun360_resume PROPERTIES LABELS smoke TIMEOUT 600 COST 30)
+endif()
+
 # Bad flag values stop both examples at once with an error naming the flag (seconds, no data).
 foreach(example sun360 modelnet)
   if(TARGET lookaround_${example})

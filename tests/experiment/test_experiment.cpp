@@ -123,6 +123,13 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
   CHECK(slurp(dir / "results.json") == first_json);
   CHECK(slurp(dir / "convergence.csv") == first_curves);
   CHECK(again.seconds().at("lookaround") == first_seconds.at("lookaround"));
+  // run.json: the resumed run's, every stage loaded, its seconds those of the first run.
+  const auto run = experiment::read_run_record(dir / "run.json");
+  CHECK(run.at("resumed_stages/0") == "\"one-view\"");
+  CHECK(run.at("settings/resume") == "true");
+  CHECK(std::stod(run.at("stage_seconds/lookaround")) == first_seconds.at("lookaround"));
+  CHECK(run.at("ended") != "null");
+  CHECK(run.at("commit") == "\"" + experiment::git_commit() + "\"");
   std::filesystem::remove_all(dir);
 }
 

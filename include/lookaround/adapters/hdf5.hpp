@@ -21,7 +21,7 @@ namespace lookaround {
 /// File layout (what save_hdf5 writes and load_hdf5 reads):
 ///   /train, /val, /test   uint8 (count, N, M, C, H, W), as published. A missing split loads as
 ///                         empty (the published unseen-class files hold only /test).
-///   /<split>_<label>      one 1-D dataset of `count` numbers per label column, e.g.
+///   /\<split\>_\<label\>  one 1-D dataset of `count` numbers per label column, e.g.
 ///                         /train_category, /test_light; read as float32 from any integer or
 ///                         float type, written as float32.
 ///   /category_names       optional 1-D dataset of strings (variable or fixed length).

@@ -23,6 +23,7 @@ inline std::string shape_string(const std::vector<std::uint64_t>& shape) {
   return s + "]";
 }
 
+/// What a file's tensor names and shapes say about the network they hold.
 struct WeightsLayout {
   std::string prefix;              ///< a wrapper prefix on the names ("module."), empty if none
   std::string lstm = "aggregate";  ///< the LSTM's module name: "aggregate" or "lstm"

@@ -16,6 +16,7 @@
 
 namespace lookaround {
 
+/// A trained look-around policy for deployment: glimpse and motion in, next motion out.
 template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float>
 class Agent {
  public:

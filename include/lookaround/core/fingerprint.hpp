@@ -8,6 +8,7 @@
 
 namespace lookaround {
 
+/// A 64-bit FNV-1a style hash for cache keys and file names (not for security).
 class Fingerprint {
  public:
   /// Mixes n bytes (whole 8-byte words, then the rest one by one), then n itself.

@@ -21,6 +21,7 @@ inline std::uint64_t uniform_index(Rng& rng, std::uint64_t n) {
   while (x > limit);
   return x % n;
 }
+/// A uniform integer in [0, n) from `rng`.
 inline int uniform_int(Rng& rng, int n) {
   return static_cast<int>(uniform_index(rng, static_cast<std::uint64_t>(n)));
 }

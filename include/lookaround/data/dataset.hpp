@@ -48,6 +48,7 @@ struct DatasetSplit {
   }
 };
 
+/// Train, val and test splits of uint8 viewgrids with optional label columns.
 template <ViewgridGeometry G>
 struct Dataset {
   using geometry = G;

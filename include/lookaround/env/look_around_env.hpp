@@ -26,6 +26,7 @@ struct Proprioception {
   friend bool operator==(const Proprioception&, const Proprioception&) = default;
 };
 
+/// A batch of viewgrids explored by one camera each: glimpses, motions, targets.
 template <ViewgridGeometry G, ActionSpaceType Actions = paper_actions, class Scalar = float>
 class LookAroundEnv {
  public:

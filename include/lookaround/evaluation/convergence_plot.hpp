@@ -25,6 +25,7 @@ inline int first_epoch_at_or_below(const std::vector<double>& values, double tar
   return 0;
 }
 
+/// The convergence plot's axes and labels (Fig. S3).
 inline PlotOptions convergence_plot_options() {
   PlotOptions o;
   o.title = "validation error per epoch";
@@ -47,6 +48,7 @@ inline Image convergence_plot(const std::vector<Curve>& curves,
   return error_plot(r, o);
 }
 
+/// Writes the validation-error-per-epoch plot (Fig. S3) as PNG.
 inline void write_convergence_plot(const std::filesystem::path& path,
                                    const std::vector<Curve>& curves,
                                    const PlotOptions& o = convergence_plot_options()) {

@@ -85,6 +85,7 @@ std::vector<EpisodeRecord<G>> record_episodes(model::LookAroundModel<G, A, S>& m
   return out;
 }
 
+/// How an episode picture (Fig. 4) is laid out.
 struct EpisodePictureOptions {
   int scale = 2;       ///< pixels per view pixel
   int separator = 2;   ///< pixels between views
@@ -148,6 +149,7 @@ Image episode_picture(const EpisodeRecord<G>& r, const EpisodePictureOptions& o 
   return pic;
 }
 
+/// Writes one episode picture (Fig. 4) as PNG.
 template <ViewgridGeometry G>
 void write_episode_png(const std::filesystem::path& path, const EpisodeRecord<G>& record,
                        const EpisodePictureOptions& options = {}) {

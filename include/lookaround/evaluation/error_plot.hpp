@@ -14,6 +14,7 @@
 
 namespace lookaround::evaluation {
 
+/// Size and labels of the error-vs-glimpse plot.
 struct PlotOptions {
   int width = 720, height = 450;
   int font_scale = 2;  ///< image pixels per font pixel
@@ -151,6 +152,7 @@ inline Image error_plot(const Results& results, const PlotOptions& o = {}) {
   return img;
 }
 
+/// Writes the error-vs-glimpse plot (Fig. 3a) as PNG.
 inline void write_error_plot(const std::filesystem::path& path, const Results& results,
                              const PlotOptions& options = {}) {
   write_png(path, error_plot(results, options));

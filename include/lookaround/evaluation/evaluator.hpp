@@ -26,6 +26,7 @@
 
 namespace lookaround::evaluation {
 
+/// How the evaluation runs: batch, glimpses, start views, test items.
 struct EvaluationOptions {
   /// T glimpses per episode; may exceed the T the model was trained for (1 = one-view).
   int episode_length = 4;

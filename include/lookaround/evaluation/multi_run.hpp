@@ -30,6 +30,7 @@ struct Spread {
   std::vector<double> values;  ///< one per run that has the method, in run order
 };
 
+/// Mean and standard deviation of a list of values.
 inline Spread spread(std::vector<double> values) {
   Spread s;
   s.values = std::move(values);

@@ -19,6 +19,7 @@
 
 namespace lookaround::evaluation {
 
+/// Each method's summary by name, and its table, JSON and CSV.
 class Results {
  public:
   /// Adds or replaces a method (a replaced method keeps its place).
@@ -131,6 +132,7 @@ inline std::string markdown_table(const Results& r, const std::string& baseline 
   return out.str();
 }
 
+/// Prints the markdown table of `r`.
 inline void print_table(std::ostream& out, const Results& r,
                         const std::string& baseline = "one-view") {
   out << markdown_table(r, baseline);
@@ -190,10 +192,12 @@ inline std::string to_csv(const Results& r, const std::string& baseline = "one-v
   return out;
 }
 
+/// Writes results.json (to_json), `fields` first.
 inline void write_json(const std::filesystem::path& path, const Results& r,
                        const std::vector<std::pair<std::string, std::string>>& fields = {}) {
   detail::write_text(path, to_json(r, fields), "write_json");
 }
+/// Writes results.csv (to_csv).
 inline void write_csv(const std::filesystem::path& path, const Results& r,
                       const std::string& baseline = "one-view") {
   detail::write_text(path, to_csv(r, baseline), "write_csv");

@@ -22,6 +22,7 @@ enum class StartViews {
   adversarial,  ///< all N*M views, as published start_view 3 (its metric: the worst start)
 };
 
+/// Every StartViews value with its flag name.
 inline const std::vector<std::pair<StartViews, std::string>>& start_views_names() {
   static const std::vector<std::pair<StartViews, std::string>> names = {
       {StartViews::every, "every"},
@@ -31,6 +32,7 @@ inline const std::vector<std::pair<StartViews, std::string>>& start_views_names(
       {StartViews::adversarial, "adversarial"}};
   return names;
 }
+/// The flag name of a StartViews value.
 inline std::string to_string(StartViews s) {
   for (const auto& [v, name] : start_views_names())
     if (v == s) return name;

@@ -30,6 +30,8 @@
 
 namespace lookaround::experiment {
 
+/// The paper's whole protocol on one geometry: train every method, evaluate, transfer, write the
+/// run folder.
 template <ViewgridGeometry G, ActionSpaceType A = paper_actions>
 class Experiment {
  public:

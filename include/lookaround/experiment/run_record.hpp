@@ -40,8 +40,12 @@ inline std::string number(double v) {
   }
   return buf;
 }
-inline std::string boolean(bool b) { return b ? "true" : "false"; }
-inline std::string text(const std::string& s) { return evaluation::json_string(s); }
+inline std::string boolean(bool b) {
+  return b ? "true" : "false";
+}
+inline std::string text(const std::string& s) {
+  return evaluation::json_string(s);
+}
 
 /// Reads a JSON document into "a/b/0/c" paths -> each value's text as written (a string keeps
 /// its quotes and escapes, a list or object its brackets, so values compare as written; the
@@ -112,8 +116,8 @@ class FlatReader {
       return;
     }
     const std::size_t from = i_;
-    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) ||
-                              s_[i_] == '-' || s_[i_] == '+' || s_[i_] == '.'))
+    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '-' ||
+                              s_[i_] == '+' || s_[i_] == '.'))
       ++i_;
     const std::string token = s_.substr(from, i_ - from);
     char* end = nullptr;
@@ -232,9 +236,9 @@ inline JsonFields settings_fields(const ExperimentSettings& s) {
 }
 
 /// The settings a resumed run may change, the one list of them: none can change a figure in the
-/// run folder. Not settings at all, so never compared either: the thread count (every sum runs
-/// in a fixed order, so results do not depend on it) and the MPI ranks (with
-/// train.micro_batches, which is compared, results do not depend on their number).
+/// run folder. Not settings at all, so never compared either: the thread count (results do not
+/// depend on it: docs/provenance.md) and the MPI ranks (with train.micro_batches, which is
+/// compared, results do not depend on their number).
 inline bool result_neutral(const std::string& setting) {
   static const std::set<std::string> neutral = {
       "out",             // where the folder is: a moved or copied folder resumes
@@ -362,18 +366,17 @@ inline std::string run_json(const ExperimentSettings& s, const RunRecord& r) {
   for (const auto& c : r.changed)
     changed.emplace_back(c.setting, "{\"was\": " + c.was + ", \"now\": " + c.now + "}");
   JsonFields top = version_fields();
-  top.insert(top.end(),
-             {{"command", json::text(s.program.command)},
-              {"started", json::text(r.started)},
-              {"ended", r.ended.empty() ? "null" : json::text(r.ended)},
-              {"compiler", json::text(compiler())},
-              {"kernels", json::text(kernel_isa())},
-              {"cpu_features", list(cpu_features())},
-              {"bf16_hardware", json::boolean(nn::bf16_hardware())},
-              {"cpu", json::text(cpu_model())},
-              {"threads", std::to_string(r.threads)},
-              {"ranks", std::to_string(r.ranks)},
-              {"resumed_stages", list(r.resumed_stages)}});
+  top.insert(top.end(), {{"command", json::text(s.program.command)},
+                         {"started", json::text(r.started)},
+                         {"ended", r.ended.empty() ? "null" : json::text(r.ended)},
+                         {"compiler", json::text(compiler())},
+                         {"kernels", json::text(kernel_isa())},
+                         {"cpu_features", list(cpu_features())},
+                         {"bf16_hardware", json::boolean(nn::bf16_hardware())},
+                         {"cpu", json::text(cpu_model())},
+                         {"threads", std::to_string(r.threads)},
+                         {"ranks", std::to_string(r.ranks)},
+                         {"resumed_stages", list(r.resumed_stages)}});
   o << "{\n";
   for (const auto& [key, value] : top) o << "  " << json::text(key) << ": " << value << ",\n";
   o << "  \"stage_seconds\": ";

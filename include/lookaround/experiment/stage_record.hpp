@@ -13,6 +13,7 @@
 
 namespace lookaround::experiment {
 
+/// What a finished stage leaves in the run folder, so that --resume loads it.
 struct StageRecord {
   double seconds = 0;
   std::vector<double> curve;  ///< validation error x1000 per epoch trained
@@ -20,6 +21,7 @@ struct StageRecord {
   int branch_epochs = 0;      ///< rnd-actions: the epochs shared with the learned methods
 };
 
+/// Writes a stage record (`<label>.done`), its numbers exactly.
 inline void write_stage_record(const std::filesystem::path& path, const StageRecord& r) {
   const auto exact = [](double v) {
     char buf[32];

@@ -25,6 +25,7 @@
 
 namespace lookaround::model {
 
+/// The geometry and network sizes a checkpoint was written for.
 struct CheckpointShape {
   std::uint32_t elevations = 0, azimuths = 0, channels = 0, height = 0, width = 0, actions = 0;
   std::uint32_t scalar_bytes = 0;
@@ -37,6 +38,7 @@ struct CheckpointShape {
   }
 };
 
+/// The geometry and sizes a model of these types is saved with.
 template <class G, class Actions, class S>
 CheckpointShape checkpoint_shape() {
   return {G::elevations,
@@ -48,6 +50,7 @@ CheckpointShape checkpoint_shape() {
           static_cast<std::uint32_t>(sizeof(S))};
 }
 
+/// A model's parameters, buffers, optimizer and RNG state, as one file holds them.
 template <class S>
 struct Checkpoint {
   CheckpointShape shape;

@@ -12,12 +12,14 @@
 
 namespace lookaround::model {
 
+/// The asymmetric critic's view of the whole viewgrid (published critic_fuse).
 template <ViewgridGeometry G, class S>
 class CriticFuse {
  public:
   using Tensor = nn::Tensor<S>;
   static constexpr int view_features = 256;  ///< SENSE's output per view
   static constexpr int out_features = 256;
+  /// What backward needs from forward.
   struct Cache {
     typename nn::Linear<S>::Cache fc0, fc4;
     typename nn::BatchNorm1d<S>::Cache bn1, bn5;

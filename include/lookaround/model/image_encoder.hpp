@@ -26,6 +26,7 @@ constexpr int pooled_times(int n, int k) {
 }
 }  // namespace detail
 
+/// SENSE for images: convolutions and pooling down to 256 features.
 template <ViewgridGeometry G, class S>
 class ImageEncoder {
  public:
@@ -45,6 +46,7 @@ class ImageEncoder {
   using FirstStage = nn::Chain<nn::Conv2d<S>, nn::MaxPool2d<S>, nn::ReLU<S>>;
   using Stage = nn::Chain<nn::Conv2d<S>, nn::ReLU<S>, nn::AvgPool2d<S>>;
 
+  /// What backward needs from forward.
   struct Cache {
     typename FirstStage::Cache first;
     nn::Tensor<S> first_out;

@@ -22,6 +22,7 @@
 
 namespace lookaround::model {
 
+/// The paper's per-glimpse network: SENSE, FUSE, AGGREGATE, DECODE, ACT and the critic.
 template <ViewgridGeometry G, ActionSpaceType Actions = paper_actions, class S = float>
 class LookAroundModel {
  public:

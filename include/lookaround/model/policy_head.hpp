@@ -10,10 +10,12 @@
 
 namespace lookaround::model {
 
+/// The ACT and critic stacks: action logits or a value.
 template <class S>
 class PolicyHead {
  public:
   using Scalar = S;
+  /// What backward needs from forward.
   struct Cache {
     typename nn::Linear<S>::Cache fc0, fc2, fc5;
     typename nn::ReLU<S>::Cache relu1, relu3;

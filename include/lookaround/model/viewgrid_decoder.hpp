@@ -15,6 +15,7 @@
 
 namespace lookaround::model {
 
+/// DECODE: the aggregated state to the whole viewgrid.
 template <ViewgridGeometry G, class S>
 class ViewgridDecoder {
  public:

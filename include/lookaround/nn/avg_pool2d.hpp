@@ -10,6 +10,7 @@
 
 namespace lookaround::nn {
 
+/// Average pooling without padding, as PyTorch's nn.AvgPool2d.
 template <class S>
 class AvgPool2d {
  public:

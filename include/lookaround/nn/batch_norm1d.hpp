@@ -12,6 +12,7 @@
 
 namespace lookaround::nn {
 
+/// Batch normalisation over features, as PyTorch's nn.BatchNorm1d.
 template <class S>
 class BatchNorm1d {
  public:

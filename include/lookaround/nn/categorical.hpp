@@ -13,6 +13,7 @@
 
 namespace lookaround::nn {
 
+/// A batch of categorical distributions over actions, given by logits.
 template <class S>
 class Categorical {
  public:

@@ -13,6 +13,7 @@
 
 namespace lookaround::nn {
 
+/// Feed-forward layers applied in order, itself a layer.
 template <ConstForwardLayer First, ConstForwardLayer... Rest>
 requires(std::same_as<typename First::Scalar, typename Rest::Scalar>&&...) class Chain {
  public:

@@ -16,6 +16,7 @@
 
 namespace lookaround::nn {
 
+/// 2-D convolution, as PyTorch's nn.Conv2d (square kernel, zero padding).
 template <class S>
 class Conv2d {
  public:

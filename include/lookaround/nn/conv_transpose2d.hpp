@@ -17,6 +17,7 @@
 
 namespace lookaround::nn {
 
+/// 2-D transposed convolution, as PyTorch's nn.ConvTranspose2d.
 template <class S>
 class ConvTranspose2d {
  public:

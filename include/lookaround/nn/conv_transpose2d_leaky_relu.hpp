@@ -13,6 +13,7 @@
 
 namespace lookaround::nn {
 
+/// A transposed convolution and LeakyReLU fused into one layer.
 template <class S>
 class ConvTranspose2dLeakyReLU {
  public:

@@ -14,6 +14,7 @@ enum class Init {
   pytorch  ///< PyTorch's layer defaults: weights and biases U(-1/sqrt(fan_in), 1/sqrt(fan_in))
 };
 
+/// Fills `t` with draws from U(-bound, bound).
 template <class Scalar>
 void fill_uniform(Tensor<Scalar>& t, double bound, Rng& rng) {
   for (Eigen::Index k = 0; k < t.size(); ++k)

@@ -10,6 +10,7 @@
 
 namespace lookaround::nn {
 
+/// LeakyReLU, as PyTorch's nn.LeakyReLU.
 template <class S>
 class LeakyReLU {
  public:

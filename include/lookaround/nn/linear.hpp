@@ -11,6 +11,7 @@
 
 namespace lookaround::nn {
 
+/// A fully connected layer, as PyTorch's nn.Linear.
 template <class S>
 class Linear {
  public:

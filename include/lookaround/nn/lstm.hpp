@@ -13,6 +13,7 @@
 
 namespace lookaround::nn {
 
+/// A one-layer LSTM run one step at a time, as PyTorch's nn.LSTM.
 template <class S>
 class LSTM {
  public:

@@ -13,6 +13,7 @@
 
 namespace lookaround::nn {
 
+/// Max pooling without padding, as PyTorch's nn.MaxPool2d.
 template <class S>
 class MaxPool2d {
  public:

@@ -11,6 +11,7 @@ namespace lookaround::nn {
 /// (up to the order of fp32 additions) without the speed.
 enum class Precision { fp32, bf16 };
 
+/// "fp32" or "bf16".
 inline const char* to_string(Precision p) {
   return p == Precision::bf16 ? "bf16" : "fp32";
 }

@@ -8,6 +8,7 @@
 
 namespace lookaround::nn {
 
+/// ReLU, as PyTorch's nn.ReLU.
 template <class S>
 class ReLU {
  public:

@@ -20,6 +20,7 @@
 
 namespace lookaround {
 
+/// How a ModelNet folder is converted (split, seed, categories).
 struct ModelNetFolderOptions {
   double val_share = 0.05;        ///< share of each category's train files moved to val
   std::uint64_t seed = 1;         ///< picks the val files and draws the lights
@@ -27,11 +28,13 @@ struct ModelNetFolderOptions {
   ObjectRenderSettings settings;
 };
 
+/// A file a conversion skipped, and why.
 struct SkippedFile {
   std::filesystem::path path;
   std::string reason;
 };
 
+/// A converted ModelNet folder: its dataset and the files skipped.
 template <ViewgridGeometry G>
 struct ModelNetConversion {
   Dataset<G> dataset;

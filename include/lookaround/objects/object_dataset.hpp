@@ -26,6 +26,7 @@ namespace lookaround {
 inline constexpr std::array<double, 4> light_elevations_deg{-67.5, -22.5, 22.5, 67.5};
 inline constexpr std::array<double, 2> light_azimuths_deg{45.0, 225.0};
 
+/// The light of an object's light class (the pose task's label).
 inline Light object_light(int elevation_class, int azimuth_class) {
   if (elevation_class < 0 || elevation_class > 3 || azimuth_class < 0 || azimuth_class > 1)
     throw std::out_of_range("object_light: classes are elevation 0..3 and azimuth 0..1");
@@ -33,6 +34,7 @@ inline Light object_light(int elevation_class, int azimuth_class) {
           light_azimuths_deg[static_cast<std::size_t>(azimuth_class)]};
 }
 
+/// One object view's light and pose settings.
 struct ObjectRenderSettings {
   RenderOptions render;
   int voxel_resolution = 50;
@@ -134,6 +136,7 @@ void normalize_surface_area(Dataset<G>& data) {
   }
 }
 
+/// What make_object_dataset builds: split sizes, seed, rendering.
 struct ObjectDatasetOptions {
   std::size_t train = 600, val = 60, test = 120;  ///< objects per split
   std::uint64_t seed = 1;

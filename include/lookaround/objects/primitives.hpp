@@ -87,6 +87,7 @@ inline Mesh frustum_mesh(const Eigen::Vector3f& base, float r_bottom, float r_to
                          int segments = 24) {
   return lathe_mesh(base, {{r_bottom, 0.0f}, {r_top, height}}, segments);
 }
+/// A closed cylinder mesh along z.
 inline Mesh cylinder_mesh(const Eigen::Vector3f& base, float radius, float height,
                           int segments = 24) {
   return frustum_mesh(base, radius, radius, height, segments);

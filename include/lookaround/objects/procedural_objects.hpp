@@ -44,6 +44,7 @@ inline const std::vector<ObjectCategory>& object_categories(ObjectGroup group) {
   return group == ObjectGroup::training ? training : heldout;
 }
 
+/// The categories' names, in label order.
 inline std::vector<std::string> object_category_names(ObjectGroup group) {
   std::vector<std::string> names;
   for (const auto& c : object_categories(group)) names.emplace_back(c.name);

@@ -34,6 +34,7 @@ struct Light {
   double azimuth_deg = 0.0;
 };
 
+/// The software renderer's camera, light and supersampling.
 struct RenderOptions {
   double distance = 3.0;  ///< camera distance from the centre, in unit-sphere radii (> 1)
   double fov_deg = 42.0;  ///< full field of view across the shorter image side

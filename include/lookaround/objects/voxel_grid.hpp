@@ -16,6 +16,7 @@
 
 namespace lookaround {
 
+/// A solid occupancy grid of a mesh and its surface area.
 struct VoxelGrid {
   int resolution = 0;
   std::vector<std::uint8_t> cells;  ///< 1 = occupied; index (x * R + y) * R + z

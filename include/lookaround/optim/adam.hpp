@@ -22,6 +22,7 @@ struct AdamState {
   nn::Tensor<S> exp_avg, exp_avg_sq;
 };
 
+/// Adam over a list of parameters, as torch.optim.Adam (PyTorch 1.13).
 template <class S>
 class Adam {
  public:

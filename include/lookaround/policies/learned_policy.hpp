@@ -10,6 +10,7 @@
 
 namespace lookaround::policies {
 
+/// The agent's own motions, drawn from ACT (sampled, or greedy at test time).
 struct LearnedPolicy {
   static constexpr bool learned = true;
   static constexpr bool needs_logits = true;

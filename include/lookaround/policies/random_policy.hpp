@@ -7,6 +7,7 @@
 
 namespace lookaround::policies {
 
+/// Uniformly random motions (the rnd-actions baseline).
 struct RandomPolicy {
   static constexpr bool learned = false;
   static constexpr bool needs_logits = false;

@@ -25,6 +25,7 @@ struct WorkBatch {
   bool drawn() const { return starts.empty(); }
 };
 
+/// An evaluation's (viewgrid, start view) episodes cut into batches.
 template <ViewgridGeometry G>
 class EpisodeWork {
  public:

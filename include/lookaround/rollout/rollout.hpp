@@ -23,6 +23,7 @@ namespace lookaround::rollout {
 /// estimation only the last, a trunk's states none.
 enum class Decode { every_step, last_step, never };
 
+/// A rollout's glimpses and what it keeps.
 struct RolloutOptions {
   int glimpses = 4;  ///< T
   Decode decode = Decode::every_step;
@@ -49,6 +50,7 @@ struct RolloutOptions {
   double eager_reconstruction_weight = 0;
 };
 
+/// T glimpses of a batch of episodes through one model under any policy.
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 struct Rollout {
   using Model = model::LookAroundModel<G, A, S>;

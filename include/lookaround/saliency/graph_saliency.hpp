@@ -17,6 +17,7 @@ enum class ViewScore {
   mean,  ///< the map's mean: the view's total activation
 };
 
+/// The saliency map's scales and chains.
 struct SaliencyOptions {
   int map_side = 8;          ///< coarse map side (block means); views smaller than this keep theirs
   double sigma = 0.15;       ///< proximity Gaussian's sigma as a fraction of map_side (as in GBVS)
@@ -51,6 +52,7 @@ inline std::vector<double> stationary_distribution(const std::vector<double>& P,
   return pi;
 }
 
+/// Graph-based visual saliency (Harel et al. 2006) of one view.
 class GraphSaliency {
  public:
   explicit GraphSaliency(SaliencyOptions options = {}) : o_(options) {

@@ -16,6 +16,7 @@
 
 namespace lookaround::sidekicks {
 
+/// The demonstration sidekick's schedule and loss weight.
 struct DemonstrationOptions {
   int episode_length = 4;  ///< T of the episodes it supervises
   /// t_sup at epoch 0; -1 means T - 1 (the published start; the paper's text says T).

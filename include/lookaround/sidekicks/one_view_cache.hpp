@@ -46,6 +46,7 @@ struct OneViewKey {
   friend bool operator==(const OneViewKey&, const OneViewKey&) = default;
 };
 
+/// The viewgrids' fingerprint, part of the one-view cache file's key.
 template <ViewgridGeometry G>
 std::uint64_t fingerprint(const ViewgridBatch<G, std::uint8_t>& viewgrids) {
   Fingerprint f;

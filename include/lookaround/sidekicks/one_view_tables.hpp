@@ -109,6 +109,7 @@ struct OneViewTables {
   }
 };
 
+/// How the one-view tables are computed (batch, progress, communicator).
 struct OneViewOptions {
   /// Model rows per forward pass (viewgrids x views); at least one viewgrid's V views.
   std::size_t batch_rows = 256;

@@ -15,6 +15,7 @@
 
 namespace lookaround::sidekicks {
 
+/// The reward sidekick's favoured views, bonus and decay.
 struct RewardSidekickOptions {
   int neighbourhood = 1;  ///< non-maximum suppression radius (paper: SUN360 1, ModelNet 2)
   int keep = 4;           ///< K views kept (paper: SUN360 4, ModelNet 6)
@@ -36,6 +37,7 @@ struct RewardSidekickOptions {
 inline RewardSidekickOptions sun360_reward_options() {
   return {};
 }
+/// The paper's reward sidekick on ModelNet (keep 6, radius 2).
 inline RewardSidekickOptions modelnet_reward_options() {
   RewardSidekickOptions o;
   o.neighbourhood = 2;

@@ -33,6 +33,7 @@ enum class RewardSignal {
                     ///< cancels out of it (lower-variance policy gradients)
 };
 
+/// The training loss's weights, reward and advantage choices.
 struct LossOptions {
   double lambda_rec = 1.0;           ///< weight of the reconstruction loss
   double lambda_act = 1.0;           ///< weight of the policy, critic, entropy and imitation terms
@@ -47,6 +48,7 @@ struct LossOptions {
   bool normalize_advantage = false;  ///< divide advantages by their batch standard deviation
 };
 
+/// One batch's loss terms and rewards, for logging.
 struct LossStats {
   double reconstruction = 0;  ///< sum over glimpses of the batch-mean error
   double final_error = 0;     ///< batch-mean error after the last glimpse

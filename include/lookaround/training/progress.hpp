@@ -20,6 +20,7 @@ inline bool stderr_is_terminal() {
 #endif
 }
 
+/// A one-line progress bar on stderr (plain lines when not a terminal).
 class Progress {
  public:
   /// total: work units (batches) in the whole run; label: what runs ("one-view", "lookaround").

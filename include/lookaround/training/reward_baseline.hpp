@@ -12,6 +12,7 @@
 
 namespace lookaround::training {
 
+/// The published average-reward baseline (--baselineType average).
 struct RewardBaseline {
   std::vector<double> sum;  ///< per transition: the sum of its rewards over the episodes so far
   double episodes = 0;

@@ -29,6 +29,7 @@
 
 namespace lookaround::training {
 
+/// Everything a training run is made with: T, batch, epochs, rates, loss, validation.
 struct TrainOptions {
   int episode_length = 4;  ///< T glimpses (1 = one-view pretraining)
   int batch_size = 32;
@@ -64,7 +65,7 @@ struct TrainOptions {
   std::vector<int> start_elevations;
   bool greedy_validation = false;
   std::filesystem::path run_dir;  ///< where metrics.csv and checkpoints go (empty: nowhere)
-  std::string label = "train";    ///< names the files: <label>.csv, <label>_best.ckpt, ...
+  std::string label = "train";    ///< names the files: `<label>.csv`, `<label>_best.ckpt`, ...
   bool progress = true;
 };
 
@@ -77,12 +78,14 @@ inline void check_micro_batches(const TrainOptions& o) {
                                 ") into pieces of at least 2 (BatchNorm)");
 }
 
+/// One epoch's training and validation figures.
 struct EpochRecord {
   int epoch = 0;  ///< 1-based
   long iterations = 0;
   double loss = 0, train_error = 0, entropy = 0, val_error = 0, seconds = 0;
 };
 
+/// Epochs of batched episodes with Adam, validation, checkpoints, metrics and progress.
 template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float,
           class Explore = policies::LearnedPolicy, class Reward = NoRewardShaping,
           class Imitate = NoImitation>

@@ -22,6 +22,7 @@
 
 namespace lookaround::transfer {
 
+/// How the `supervised` reference policy is trained.
 struct SupervisedOptions {
   int episode_length = 4;
   int batch_size = 32;

@@ -12,11 +12,13 @@
 
 namespace lookaround::transfer {
 
+/// A small task network on the aggregated state: class logits or a value.
 template <class S>
 class TaskHead {
  public:
   using Scalar = S;
   using Tensor = nn::Tensor<S>;
+  /// What backward needs from forward.
   struct Cache {
     typename nn::Linear<S>::Cache fc0, fc2;
     typename nn::ReLU<S>::Cache relu1;

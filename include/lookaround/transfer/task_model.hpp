@@ -69,6 +69,7 @@ CollectedStates<S> collect_states(model::LookAroundModel<G, A, S>& trunk,
   return out;
 }
 
+/// How model A's task heads are trained.
 struct HeadTrainingOptions {
   int episode_length = 4;             ///< T: heads for 1..T glimpses
   std::size_t episodes_per_item = 2;  ///< random-motion episodes per training viewgrid
@@ -80,6 +81,7 @@ struct HeadTrainingOptions {
   std::uint64_t seed = 1;
 };
 
+/// The paper's model A: task heads on a look-around trunk.
 template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float>
 class TaskModel {
  public:

@@ -26,6 +26,7 @@
 
 namespace lookaround::transfer {
 
+/// How the transfer evaluation runs: batch, start views, test items.
 struct TransferOptions {
   int episode_length = 4;         ///< T glimpses; model A's heads for T glimpses predict
   std::size_t batch_size = 64;    ///< episodes per forward pass (speed only)

@@ -12,6 +12,7 @@
 
 namespace lookaround {
 
+/// Many viewgrids in one block laid out (count, N, M, C, H, W).
 template <ViewgridGeometry G, class Scalar>
 class ViewgridBatch {
  public:

@@ -1,6 +1,9 @@
-// A downstream program built against the installed package: one short episode on random data.
+// A downstream program built against the installed package: one short episode on random data,
+// and the headers' version is the package's (and their commit is known, or "unknown").
 #include <array>
 #include <cstdio>
+#include <cstring>
+#include <lookaround/experiment/build_info.hpp>
 #include <lookaround/lookaround.hpp>
 
 int main() {
@@ -16,6 +19,8 @@ int main() {
   const std::array<int, 2> right{paper_actions::index({0, 1}), paper_actions::index({0, 1})};
   env.step(right);
   if (env.time() != 2 || env.proprioception(0).delta_azimuth != 1) return 1;
-  std::puts("consumer ok");
+  if (std::strcmp(version(), FOUND_VERSION) != 0) return 2;
+  // The commit comes from the generated header installed beside the others.
+  std::printf("consumer ok (lookaround %s at %s)\n", version(), experiment::git_commit().c_str());
   return 0;
 }

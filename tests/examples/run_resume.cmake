@@ -1,0 +1,55 @@
+# run.json and --resume's check on the scenes example at the smallest sizes: a 2-thread run
+# records its settings and build; resumed with another --lr it stops before any work naming the
+# setting; with --threads 1 it resumes every stage and gives the same table; a folder without
+# run.json (made before it existed) resumes with a warning. -DPROGRAM=<example> -DOUT=<folder>
+set(flags --quick --quiet --no-transfer --no-sidekicks --train 16 --test 1 --out ${OUT})
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${PROGRAM} ${flags} --threads 2 RESULT_VARIABLE rc ERROR_VARIABLE err
+                OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the first run failed (${rc}):\n${err}")
+endif()
+file(READ ${OUT}/run.json run)
+file(READ ${OUT}/results.json results)
+foreach(key version commit compiler kernels started ended threads ranks)
+  string(JSON ${key} GET "${run}" ${key})
+endforeach()
+string(JSON lr GET "${run}" settings train.lr)
+string(JSON seconds GET "${run}" stage_seconds lookaround)
+string(JSON results_commit GET "${results}" commit)
+string(JSON results_version GET "${results}" version)
+if(NOT threads EQUAL 2 OR NOT ranks EQUAL 1 OR NOT lr EQUAL 0.0003 OR NOT seconds GREATER 0
+   OR NOT version MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+$" OR commit STREQUAL ""
+   OR NOT results_commit STREQUAL commit OR NOT results_version STREQUAL version
+   OR NOT ended MATCHES "^20[0-9-]+T[0-9:]+Z$")
+  message(FATAL_ERROR "run.json or results.json lacks what it promises:\n${run}\n${results}")
+endif()
+
+# Another learning rate: refused before any work (run.json untouched, nothing trained or read).
+execute_process(COMMAND ${PROGRAM} ${flags} --resume --lr 0.001 RESULT_VARIABLE rc
+                OUTPUT_VARIABLE out ERROR_VARIABLE err)
+file(READ ${OUT}/run.json after)
+if(rc EQUAL 0 OR NOT err MATCHES "train\\.lr = 0\\.0003, this run has train\\.lr = 0\\.001"
+   OR NOT after STREQUAL run OR out MATCHES "lookaround")
+  message(FATAL_ERROR "--resume --lr 0.001 was not refused at once (${rc}):\n${out}\n${err}")
+endif()
+
+# One thread instead of two: every stage resumes, the same digits.
+execute_process(COMMAND ${PROGRAM} ${flags} --resume --threads 1 RESULT_VARIABLE rc
+                ERROR_VARIABLE err OUTPUT_QUIET)
+file(READ ${OUT}/run.json run)
+file(READ ${OUT}/results.json again)
+string(JSON threads GET "${run}" threads)
+string(JSON resumed LENGTH "${run}" resumed_stages)
+if(NOT rc EQUAL 0 OR NOT threads EQUAL 1 OR NOT resumed EQUAL 3 OR NOT again STREQUAL results)
+  message(FATAL_ERROR "--resume --threads 1 (${rc}, threads ${threads}, ${resumed} stages "
+                      "resumed):\n${err}\n${results}\n${again}")
+endif()
+
+# A folder from before run.json: resumes, with a warning.
+file(REMOVE ${OUT}/run.json)
+execute_process(COMMAND ${PROGRAM} ${flags} --resume RESULT_VARIABLE rc ERROR_VARIABLE err
+                OUTPUT_QUIET)
+if(NOT rc EQUAL 0 OR NOT err MATCHES "warning: .* has no run\\.json" OR NOT EXISTS ${OUT}/run.json)
+  message(FATAL_ERROR "a folder without run.json did not resume with a warning (${rc}):\n${err}")
+endif()
