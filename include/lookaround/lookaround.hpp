@@ -39,3 +39,4 @@
 #include "lookaround/transfer/transfer_evaluator.hpp"
 #include "lookaround/viewgrid/transforms.hpp"
 #include "lookaround/viewgrid/viewgrid_batch.hpp"
+#include "lookaround/version.hpp"
