@@ -22,7 +22,7 @@ if(TARGET lookaround_sun360)
                        LABELS smoke TIMEOUT 600 COST 90)
 endif()
 
-# run.json, and --resume refusing other settings but not another thread count (~40 s).
+# run.json, and --resume refusing other settings but not another thread count (~25 s).
 if(TARGET lookaround_sun360)
   add_test(NAME examples.sun360_resume
            COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>

@@ -2,7 +2,9 @@
 # records its settings and build; resumed with another --lr it stops before any work naming the
 # setting; with --threads 1 it resumes every stage and gives the same table; a folder without
 # run.json (made before it existed) resumes with a warning. -DPROGRAM=<example> -DOUT=<folder>
-set(flags --quick --quiet --no-transfer --no-sidekicks --train 16 --test 1 --out ${OUT})
+# One start view (centre): the evaluation, most of a resumed run, in 1 s instead of 10.
+set(flags --quick --quiet --no-transfer --no-sidekicks --train 16 --test 1 --eval-starts centre
+          --out ${OUT})
 file(REMOVE_RECURSE ${OUT})
 execute_process(COMMAND ${PROGRAM} ${flags} --threads 2 RESULT_VARIABLE rc ERROR_VARIABLE err
                 OUTPUT_QUIET)
