@@ -84,6 +84,25 @@ TEST_CASE("resuming with another setting is refused naming it, a result-neutral 
   CHECK(changed[0].setting == "train.lr");
   CHECK(changed[0].was == "0.0003");
   CHECK(changed[1].setting == "model.pole_prior");
+  // Recorded changes stay recorded when the folder is resumed again, merged with new ones.
+  experiment::RunRecord record;
+  record.changed = changed;
+  lr.resume_changed = false;
+  experiment::write_run_record(lr, record);
+  const auto again = experiment::check_resume(lr);
+  CHECK(again.changes.empty());
+  REQUIRE(again.earlier.size() == 2);
+  CHECK(again.earlier[0].setting == "model.pole_prior");  // by name, as JSON objects are read
+  CHECK(again.earlier[1].was == "0.0003");
+  CHECK(again.earlier[1].now == "0.001");
+  lr.train.lr = 1e-2;
+  lr.resume_changed = true;
+  const auto merged =
+      experiment::merged_changes(again.earlier, experiment::check_resume(lr).changes);
+  REQUIRE(merged.size() == 2);
+  CHECK(merged[1].setting == "train.lr");
+  CHECK(merged[1].was == "0.0003");
+  CHECK(merged[1].now == "0.01");
   // Not resuming: nothing is compared.
   lr.resume = lr.resume_changed = false;
   CHECK(experiment::check_resume(lr).changes.empty());

@@ -77,7 +77,7 @@ class Experiment {
                           const std::function<Dataset<G>()>& transfer_data = {}) {
     record_.started = utc_time(std::time(nullptr));
     record_.ended.clear();
-    record_.changed = resume_.changes;
+    record_.changed = merged_changes(resume_.earlier, resume_.changes);
     if (comm_->root()) {
       for (const auto& w : resume_.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       for (const auto& c : resume_.changes)

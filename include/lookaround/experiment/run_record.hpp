@@ -259,7 +259,24 @@ struct SettingChange {
 struct ResumeCheck {
   std::vector<SettingChange> changes;
   std::vector<std::string> warnings;
+  /// The changes run.json already recorded (an earlier --resume-changed): they stay recorded,
+  /// since the stages that run kept were made before them.
+  std::vector<SettingChange> earlier;
 };
+
+/// `earlier` changes, then `now`'s; a setting in both keeps its first value and its last.
+inline std::vector<SettingChange> merged_changes(std::vector<SettingChange> earlier,
+                                                 const std::vector<SettingChange>& now) {
+  for (const auto& c : now) {
+    const auto same = std::find_if(earlier.begin(), earlier.end(),
+                                   [&](const SettingChange& e) { return e.setting == c.setting; });
+    if (same == earlier.end())
+      earlier.push_back(c);
+    else
+      same->now = c.now;
+  }
+  return earlier;
+}
 
 /// The run.json at `path` as flat paths (json::FlatReader); throws naming the file.
 inline std::map<std::string, std::string> read_run_record(const std::filesystem::path& path) {
@@ -315,6 +332,15 @@ inline ResumeCheck check_resume(const ExperimentSettings& s) {
         " holds them all): resume with its settings, use another --out, or --resume-changed "
         "to load its finished stages anyway");
   }
+  for (const auto& [key, was] : old) {
+    const std::string head = "changed/", tail = "/was";
+    if (key.size() <= head.size() + tail.size() || key.rfind(head, 0) != 0 ||
+        key.compare(key.size() - tail.size(), tail.size(), tail) != 0)
+      continue;
+    const std::string setting = key.substr(head.size(), key.size() - head.size() - tail.size());
+    const auto now = old.find(head + setting + "/now");
+    out.earlier.push_back({setting, was, now == old.end() ? "null" : now->second});
+  }
   const auto commit = old.find("commit");
   if (commit != old.end() && commit->second != json::text(git_commit()))
     out.warnings.push_back(s.out.string() + " was made at commit " + commit->second +
@@ -338,7 +364,7 @@ struct RunRecord {
   int threads = 1, ranks = 1;
   std::map<std::string, double> stage_seconds;  ///< a resumed stage: the seconds it took then
   std::vector<std::string> resumed_stages;      ///< stages loaded from the folder
-  std::vector<SettingChange> changed;           ///< --resume-changed: what differs from before
+  std::vector<SettingChange> changed;           ///< --resume-changed: what differs from the start
 };
 
 /// {"version", "commit"} as JSON fields: what results.json and transfer.json carry.
