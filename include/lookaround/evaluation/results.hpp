@@ -12,12 +12,14 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lookaround/evaluation/episode_errors.hpp"
 
 namespace lookaround::evaluation {
 
+/// Each method's summary by name, and its table, JSON and CSV.
 class Results {
  public:
   /// Adds or replaces a method (a replaced method keeps its place).
@@ -130,6 +132,7 @@ inline std::string markdown_table(const Results& r, const std::string& baseline 
   return out.str();
 }
 
+/// Prints the markdown table of `r`.
 inline void print_table(std::ostream& out, const Results& r,
                         const std::string& baseline = "one-view") {
   out << markdown_table(r, baseline);
@@ -137,14 +140,17 @@ inline void print_table(std::ostream& out, const Results& r,
 
 /// {"methods": {"<name>": {"average": ..., "average_sem": ..., "adversarial": ...,
 /// "adversarial_sem": ..., "per_t": [...], "per_t_sem": [...]}, ...}}; a standard error is null
-/// where unknown.
-inline std::string to_json(const Results& r) {
+/// where unknown. `fields` (name, JSON value) come first, e.g. the version and commit.
+inline std::string to_json(const Results& r,
+                           const std::vector<std::pair<std::string, std::string>>& fields = {}) {
   const auto list = [](const std::vector<double>& x) {
     std::string out = "[";
     for (std::size_t t = 0; t < x.size(); ++t) out += (t ? ", " : "") + json_number(x[t]);
     return out + "]";
   };
-  std::string out = "{\n  \"methods\": {";
+  std::string out = "{\n";
+  for (const auto& [name, value] : fields) out += "  " + json_string(name) + ": " + value + ",\n";
+  out += "  \"methods\": {";
   for (std::size_t k = 0; k < r.names().size(); ++k) {
     const MethodResult& m = r.at(r.names()[k]);
     out += k ? ",\n" : "\n";
@@ -186,9 +192,12 @@ inline std::string to_csv(const Results& r, const std::string& baseline = "one-v
   return out;
 }
 
-inline void write_json(const std::filesystem::path& path, const Results& r) {
-  detail::write_text(path, to_json(r), "write_json");
+/// Writes results.json (to_json), `fields` first.
+inline void write_json(const std::filesystem::path& path, const Results& r,
+                       const std::vector<std::pair<std::string, std::string>>& fields = {}) {
+  detail::write_text(path, to_json(r, fields), "write_json");
 }
+/// Writes results.csv (to_csv).
 inline void write_csv(const std::filesystem::path& path, const Results& r,
                       const std::string& baseline = "one-view") {
   detail::write_text(path, to_csv(r, baseline), "write_csv");
