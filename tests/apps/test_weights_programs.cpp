@@ -89,27 +89,36 @@ TEST_CASE("lookaround_weights imports, exports and inspects", "[apps][weights]")
 
 TEST_CASE("lookaround_weights names what is wrong", "[apps][weights]") {
   const fs::path dir = wp_dir();
-  // A wrapped state_dict: the error suggests the prefix, --strip-prefix takes it.
+  // A prefixed state_dict: DataParallel's "module." is stripped unasked; another prefix gets
+  // the error suggesting it, and --strip-prefix takes it.
   model::LookAroundModel<modelnet_16> m;
   const auto bytes = adapters::safetensors_from_model(m);
   const auto view = adapters::parse_safetensors(bytes.data(), bytes.size());
-  std::vector<std::vector<float>> values;
-  std::vector<adapters::SafetensorsOut> out;
-  values.reserve(view.tensors.size());
-  for (const auto& t : view.tensors) {
-    values.emplace_back(t.elements);
-    adapters::safetensors_to_float(t, values.back().data());
-    out.push_back({"module." + t.name, t.shape, values.back().data(), t.dtype});
-  }
-  adapters::write_safetensors(dir / "wrapped.safetensors", out);
+  auto wrap = [&](const std::string& prefix, const fs::path& path) {
+    std::vector<std::vector<float>> values;
+    std::vector<adapters::SafetensorsOut> out;
+    values.reserve(view.tensors.size());
+    for (const auto& t : view.tensors) {
+      values.emplace_back(t.elements);
+      adapters::safetensors_to_float(t, values.back().data());
+      out.push_back({prefix + t.name, t.shape, values.back().data(), t.dtype});
+    }
+    adapters::write_safetensors(path, out);
+  };
+  wrap("module.", dir / "parallel.safetensors");
   auto r = wp_run(LOOKAROUND_WEIGHTS,
-                  "import " + q(dir / "wrapped.safetensors") + " " + q(dir / "w.ckpt"), dir);
-  CHECK(r.status == 1);
-  CHECK_THAT(r.err, Contains("did you mean to strip the prefix 'module.'"));
+                  "import " + q(dir / "parallel.safetensors") + " " + q(dir / "p.ckpt"), dir);
+  CHECK(r.status == 0);
+  CHECK_THAT(r.out, Contains("names carry the prefix 'module.'") && Contains("stripped"));
+  wrap("net.", dir / "wrapped.safetensors");
   r = wp_run(LOOKAROUND_WEIGHTS,
-             "import " + q(dir / "wrapped.safetensors") + " " + q(dir / "w.ckpt") +
-                 " --strip-prefix module.",
-             dir);
+             "import " + q(dir / "wrapped.safetensors") + " " + q(dir / "w.ckpt"), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("did you mean to strip the prefix 'net.'"));
+  r = wp_run(
+      LOOKAROUND_WEIGHTS,
+      "import " + q(dir / "wrapped.safetensors") + " " + q(dir / "w.ckpt") + " --strip-prefix net.",
+      dir);
   CHECK(r.status == 0);
   // Truncated: named by the parser, no checkpoint written.
   {
