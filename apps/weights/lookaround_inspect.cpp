@@ -1,11 +1,13 @@
 // lookaround_inspect: a look inside any file the library reads, chosen by its content: a dataset
-// (native .lkd or HDF5), a checkpoint, a safetensors file, a one-view tables cache.
+// (native .lkd or HDF5), a checkpoint, a safetensors file, a one-view tables cache, a run's
+// trajectories.json (its behaviour tables).
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <fstream>
 #include <lookaround/data/native_format.hpp>
+#include <lookaround/evaluation/behaviour.hpp>
 #include <lookaround/sidekicks/one_view_cache.hpp>
 #include <string>
 #include <vector>
@@ -15,6 +17,7 @@
 #include <lookaround/adapters/hdf5.hpp>
 #endif
 #ifdef LOOKAROUND_HAVE_STB
+#include <lookaround/evaluation/behaviour_plot.hpp>
 #include <lookaround/io/png.hpp>
 #endif
 
@@ -24,7 +27,7 @@ constexpr const char* split_names[3] = {"train", "val", "test"};
 
 namespace {
 const char* usage =
-    "usage: lookaround_inspect FILE [--png OUT.png]\n"
+    "usage: lookaround_inspect FILE [--png OUT.png] [--write]\n"
     "\n"
     "Says what FILE holds, recognised by its content:\n"
     "  dataset (native or HDF5)  geometry, category names, split sizes, label columns, channel "
@@ -32,7 +35,13 @@ const char* usage =
     "  checkpoint                geometry, metadata, tensors, the geometry it fits\n"
     "  safetensors               tensors, dtypes, shapes, the published-network variant, geometry\n"
     "  one-view tables cache     geometry, viewgrid count, fingerprints, mean error\n"
+    "  trajectories.json         each method's behaviour (turns, motion sizes, distinct azimuths\n"
+    "                            and views, stays, returns, motion histogram; by start "
+    "elevation),\n"
+    "                            the tables of the run folder's behaviour.md\n"
     "  --png OUT.png   for a dataset: draws the first viewgrid of each split (OUT_train.png, ...)\n"
+    "  --write         for trajectories.json: also writes behaviour.md, behaviour.json and\n"
+    "                  behaviour.png beside it (what a run writes; for runs made before them)\n"
     "\n"
     "exit status: 0 described, 1 unreadable or unknown file (the message says why), 2 bad command "
     "line\n";
@@ -161,9 +170,26 @@ void describe_one_view_cache(const fs::path& path, const std::string& h) {
               count ? 1000.0 * sum / static_cast<double>(count * v * v) : 0.0);
 }
 
+void describe_trajectories(const fs::path& path, bool write) {
+  const auto b = evaluation::behaviour(evaluation::read_trajectories(path));
+  std::fputs(evaluation::behaviour_markdown(b).c_str(), stdout);
+  if (!write) return;
+  const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  evaluation::write_behaviour_tables(folder, b);
+#ifdef LOOKAROUND_HAVE_STB
+  if (!b.methods.empty()) evaluation::write_behaviour_png(folder / "behaviour.png", b);
+  std::printf("\nwrote %s, behaviour.json and behaviour.png\n",
+              (folder / "behaviour.md").string().c_str());
+#else
+  std::printf("\nwrote %s and behaviour.json (no behaviour.png: this build has no PNG support)\n",
+              (folder / "behaviour.md").string().c_str());
+#endif
+}
+
 int run(int argc, char** argv) {
   fs::path file;
   std::string png;
+  bool write = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--help" || a == "-h") {
@@ -173,6 +199,8 @@ int run(int argc, char** argv) {
     if (a == "--png") {
       if (k + 1 >= argc) throw UsageError("--png needs a file name");
       png = argv[++k];
+    } else if (a == "--write") {
+      write = true;
     } else if (a.starts_with("--") || !file.empty()) {
       throw UsageError("unexpected argument " + a);
     } else {
@@ -181,6 +209,11 @@ int run(int argc, char** argv) {
   }
   if (file.empty()) throw UsageError("no FILE");
   const std::string h = head(file, 64);
+  if (h.starts_with("{\"elevations\"")) {  // trajectories.json as the experiment writes it
+    describe_trajectories(file, write);
+    return 0;
+  }
+  if (write) throw UsageError("--write is for a trajectories.json");
   if (h.starts_with(std::string(native_format::magic, 8))) {
     if (h.size() < 40)
       throw std::runtime_error(file.string() + ": native dataset truncated in its header");
@@ -237,7 +270,8 @@ int run(int argc, char** argv) {
   }
   throw std::runtime_error(
       file.string() +
-      ": not a file lookaround reads (dataset, checkpoint, safetensors, one-view cache)");
+      ": not a file lookaround reads (dataset, checkpoint, safetensors, one-view cache, "
+      "trajectories.json)");
 }
 }  // namespace
 

@@ -186,6 +186,41 @@ TEST_CASE("lookaround_inspect says what a file holds", "[apps][inspect]") {
   r = wp_run(LOOKAROUND_INSPECT, q(dir / "junk.bin"), dir);
   CHECK(r.status == 1);
   CHECK_THAT(r.err, Contains("not a file lookaround reads"));
+  // A run's trajectories.json: the behaviour tables, and with --write the run's behaviour files.
+  {
+    std::ofstream t(dir / "trajectories.json");
+    t << "{\"elevations\": 4, \"azimuths\": 8, \"error_scale\": 1000, \"methods\": {\n"
+         "\"one-view\": {\"glimpses\": 1, \"episodes\": [\n{\"viewgrid\": 0, \"start\": [0, 0], "
+         "\"motions\": [], \"views\": [[0, 0]], \"error\": [9]}]}, \n"
+         "\"walker\": {\"glimpses\": 3, \"episodes\": [\n{\"viewgrid\": 0, \"start\": [1, 7], "
+         "\"motions\": [[0, 1], [0, -1]], \"views\": [[1, 7], [1, 0], [1, 7]], \"error\": [9, 8, "
+         "7]}]}}}\n";
+  }
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "trajectories.json"), dir);
+  REQUIRE(r.status == 0);
+  CHECK_THAT(r.out, Contains("# Behaviour") &&
+                        Contains("| walker | 1 | 100.0 % | 1.00 | 0.00 | 2.00 | 2.00 | 0.0 % | "
+                                 "50.0 % |"));
+  CHECK_FALSE(fs::exists(dir / "behaviour.md"));
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "trajectories.json") + " --write", dir);
+  REQUIRE(r.status == 0);
+  CHECK(wp_slurp(dir / "behaviour.md") == r.out.substr(0, r.out.find("\nwrote ")));
+  CHECK_THAT(wp_slurp(dir / "behaviour.json"), Contains("\"walker\": {\"glimpses\": 3"));
+#ifdef LOOKAROUND_TEST_PNG
+  CHECK(fs::file_size(dir / "behaviour.png") > 0);
+#endif
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "t.cache") + " --write", dir);
+  CHECK(r.status == 2);
+  CHECK_THAT(r.err, Contains("--write is for a trajectories.json"));
+  {
+    std::ofstream t(dir / "bad_trajectories.json");
+    t << "{\"elevations\": 4, \"azimuths\": 8, \"methods\": {\"m\": {\"glimpses\": 2, "
+         "\"episodes\": [{\"viewgrid\": 0, \"start\": [0, 0], \"motions\": [[0, 1]], "
+         "\"views\": [[0, 0], [0, 2]], \"error\": [1, 2]}]}}}";
+  }
+  r = wp_run(LOOKAROUND_INSPECT, q(dir / "bad_trajectories.json"), dir);
+  CHECK(r.status == 1);
+  CHECK_THAT(r.err, Contains("bad_trajectories.json: m, episode 0: view 1 does not follow"));
   fs::resize_file(dir / "d.lkd", 100);
   r = wp_run(LOOKAROUND_INSPECT, q(dir / "d.lkd"), dir);
   CHECK(r.status == 1);

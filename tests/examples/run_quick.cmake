@@ -11,7 +11,8 @@ foreach(method one-view rnd-actions large-action peek-saliency horizon-sweep loo
     message(FATAL_ERROR "the results table has no row for ${method}:\n${stdout}")
   endif()
 endforeach()
-foreach(f results.json results.csv error_vs_glimpse.png episode_0.png one_view.csv
+foreach(f results.json results.csv error_vs_glimpse.png episode_0.png episodes.md one_view.csv
+          trajectories.json behaviour.md behaviour.json behaviour.png
           rnd_actions.csv lookaround.csv lookaround_best.ckpt convergence.png convergence.csv
           lookaround_spl_reward.csv lookaround_spl_demo.csv sidekick_reward_map.png
           sidekick_coverage.png transfer.md transfer.json)

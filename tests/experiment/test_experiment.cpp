@@ -110,7 +110,8 @@ TEST_CASE("a tiny experiment writes its run folder and resumes stage by stage") 
     for (const char* f :
          {"one_view.done", "rnd_actions.done", "lookaround.done", "lookaround_spl_reward.done",
           "lookaround_spl_demo.done", "lookaround_rnd_rewards.done", "asymm_ac.done", "branch.ckpt",
-          "episode_0.png", "results.csv", "trajectories.json"})
+          "episode_0.png", "episodes.md", "results.csv", "trajectories.json", "behaviour.md",
+          "behaviour.json", "behaviour.png"})
       CHECK(std::filesystem::exists(dir / f));
     CHECK(ex.learned_epochs() == 2);
   }

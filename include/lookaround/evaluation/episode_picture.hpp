@@ -1,15 +1,20 @@
 // Episode pictures like the paper's Fig. 4: the ground-truth viewgrid, then the prediction after
 // each glimpse (rolled back from the agent's frame to absolute azimuths so the rows line up with
-// the truth), the current glimpse outlined in red and earlier ones in yellow.
+// the truth), the current glimpse outlined in red and earlier ones in yellow; several methods'
+// pictures side by side, and the rule that picks the episodes drawn (nearest the median).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <span>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "lookaround/evaluation/error_plot.hpp"
@@ -17,6 +22,16 @@
 #include "lookaround/io/png.hpp"
 
 namespace lookaround::evaluation {
+
+/// The median of `x` (the mean of the two middle values for an even count); NaN when empty.
+inline double median(std::vector<double> x) {
+  if (x.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t h = x.size() / 2;
+  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(h), x.end());
+  if (x.size() % 2) return x[h];
+  const double upper = x[h];
+  return 0.5 * (upper + *std::max_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(h)));
+}
 
 /// One recorded episode, every viewgrid in absolute azimuths.
 template <ViewgridGeometry G>
@@ -146,6 +161,53 @@ Image episode_picture(const EpisodeRecord<G>& r, const EpisodePictureOptions& o 
     if (o.labels) draw_text(pic, 6, y + 4, names[k], {0, 0, 0}, fs);
   }
   return pic;
+}
+
+/// The pictures of one episode under several methods side by side, each headed by its name, a
+/// caption (lines) above them all.
+inline Image side_by_side(const std::vector<std::pair<std::string, Image>>& pictures,
+                          const std::string& caption, int font_scale = 2) {
+  if (pictures.empty()) throw std::invalid_argument("side_by_side: no pictures");
+  const int fs = std::max(1, font_scale), line = 8 * fs + 4, gap = 24;
+  int lines = 1, width = -gap, height = 0;
+  for (char c : caption) lines += c == '\n';
+  for (const auto& [name, img] : pictures) {
+    width += img.width + gap;
+    height = std::max(height, img.height);
+  }
+  int caption_w = 0;
+  for (std::size_t a = 0, b; a <= caption.size(); a = b + 1) {
+    b = std::min(caption.find('\n', a), caption.size());
+    caption_w = std::max(caption_w, detail::text_width(caption.substr(a, b - a), fs));
+  }
+  const int top = 8 + lines * line + 16, head = line + 6;
+  Image out(std::max(width, caption_w) + 16, top + head + height + 8, 3, 255);
+  draw_text(out, 8, 8, caption, {0, 0, 0}, fs);
+  int x = 8;
+  for (const auto& [name, img] : pictures) {
+    if (img.channels != 3) throw std::invalid_argument("side_by_side: pictures must be RGB");
+    draw_text(out, x, top, name, {0, 0, 0}, fs);
+    blit(out, img, x, top + head);
+    x += img.width + gap;
+  }
+  return out;
+}
+
+/// Which k episodes to draw, by rule: the indices of the k `errors` nearest their median (the
+/// mean of the two middle values for an even count), nearest first, a tie to the lower index.
+/// Throws on a non-finite error.
+inline std::vector<std::size_t> nearest_median(const std::vector<double>& errors, std::size_t k) {
+  for (double e : errors)
+    if (!std::isfinite(e)) throw std::invalid_argument("nearest_median: a non-finite error");
+  std::vector<std::size_t> order(errors.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  if (errors.empty()) return order;
+  const double m = median(errors);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return std::abs(errors[a] - m) < std::abs(errors[b] - m);
+  });
+  order.resize(std::min(k, order.size()));
+  return order;
 }
 
 template <ViewgridGeometry G>
