@@ -1,8 +1,8 @@
 // The library in one include: everything that needs only Eigen and the standard library.
 // Not included here: PNG/JPEG and the pictures built on it (lookaround/io/png.hpp,
 // evaluation/error_plot.hpp, evaluation/convergence_plot.hpp, evaluation/episode_picture.hpp,
-// sidekicks/sidekick_pictures.hpp, experiment/ which writes them; link lookaround::stb) and the
-// optional adapters under lookaround/adapters/ (HDF5, OpenCV).
+// evaluation/behaviour_plot.hpp, sidekicks/sidekick_pictures.hpp, experiment/ which writes them;
+// link lookaround::stb) and the optional adapters under lookaround/adapters/ (HDF5, OpenCV).
 #pragma once
 
 #include "lookaround/agent/agent.hpp"
@@ -13,11 +13,14 @@
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/data/native_format.hpp"
 #include "lookaround/env/look_around_env.hpp"
+#include "lookaround/evaluation/behaviour.hpp"
 #include "lookaround/evaluation/evaluator.hpp"
 #include "lookaround/evaluation/results.hpp"
+#include "lookaround/evaluation/trajectories.hpp"
 #include "lookaround/geometry/action_space.hpp"
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/io/image.hpp"
+#include "lookaround/io/json.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/model/model_io.hpp"
 #include "lookaround/objects/object_dataset.hpp"

@@ -106,6 +106,16 @@ TEST_CASE("cli11: --precision (or --bf16) sets DECODE's precision, the program's
   CHECK(with("--precision fp32") == nn::Precision::fp32);
 }
 
+TEST_CASE("cli11: --episode-pictures, its rule in its help", "[cli11]") {
+  CHECK(parse("").episode_pictures == ExperimentSettings{}.episode_pictures);
+  CHECK(parse("--episode-pictures 0").episode_pictures == 0);
+  CHECK(parse("--quick --episode-pictures 7").episode_pictures == 7);
+  CHECK(error_of("--episode-pictures 65").find("--episode-pictures") != std::string::npos);
+  CLI::App app("test", "test");
+  adapters::ExperimentFlags flags(app, {}, quick_settings());
+  CHECK(app.help().find("nearest lookaround's") != std::string::npos);
+}
+
 TEST_CASE("cli11: the revisit prior", "[cli11]") {
   CHECK(parse("").model.revisit_prior == 0);
   CHECK(parse("--revisit-prior 4").model.revisit_prior == 4);

@@ -119,6 +119,8 @@ class ExperimentFlags {
       s.eval_glimpses =
           integer_in("eval-glimpses", v("eval-glimpses"), t.episode_length, 64, "", "T");
     s.eval_starts = evaluation::parse_start_views(v("eval-starts"), "--eval-starts");
+    if (given("episode-pictures"))
+      s.episode_pictures = integer_in("episode-pictures", v("episode-pictures"), 0, 64);
     const auto epochs = [&](const std::string& f, int fallback) {
       return given(f) ? integer_in(f, v(f), 0, 1000000) : fallback;
     };
@@ -253,6 +255,12 @@ class ExperimentFlags {
            "start views of each test viewgrid (published --start_view): every (ours), avg "
            "(every second elevation and azimuth, 2), random (0), centre (1), adversarial (3: "
            "every view)");
+    option("episode-pictures", "",
+           "episode pictures (episode_<k>.png, episodes.md), chosen by rule: the test viewgrids "
+           "whose final lookaround error from the centre start view is nearest lookaround's "
+           "median there, nearest first, each beside the same episode under the heuristic of "
+           "lowest average error; 0 to 64" +
+               both(f.episode_pictures, q.episode_pictures));
     option("one-view-epochs", "",
            "epochs of one-view pretraining" + both(f.one_view_epochs, q.one_view_epochs));
     option("rnd-epochs", "",

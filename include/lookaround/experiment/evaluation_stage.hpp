@@ -51,6 +51,7 @@ void write_episode_pictures(Ex& ex, const ViewgridBatch<G, std::uint8_t>& test,
   if (slot < 0) {  // the evaluation did not start there: lookaround from the centre alone
     auto one = eo;
     one.starts = evaluation::StartViews::centre;
+    one.communicator = nullptr;  // rank 0 alone draws the pictures: no collective here
     from_centre = evaluation::evaluate_errors(ex.lookaround(), test, mean, learned, one);
     look = &from_centre;
     slot = 0;
