@@ -40,6 +40,17 @@ inline std::array<std::uint8_t, 3> behaviour_colour(double s, double top) {
   return c;
 }
 
+namespace detail {
+/// The picture's title and caption lines (title at the font scale, the rest at 1).
+inline std::vector<std::string> behaviour_caption(int azimuths) {
+  return {"where each method's glimpses land",
+          "share of episodes per view at glimpse t: elevation x azimuth relative to the start "
+          "view",
+          "(columns: azimuth steps of " + format_number(360.0 / azimuths, "%g") +
+              " deg, 0 = the start azimuth; rows: elevation, highest on top)"};
+}
+}  // namespace detail
+
 /// Where behaviour_picture puts things, so that tests can find a cell.
 struct BehaviourPictureLayout {
   int elevations = 0, azimuths = 0, glimpses = 0, methods = 0;
@@ -59,13 +70,18 @@ struct BehaviourPictureLayout {
     if (!(scale_top > 0)) scale_top = 1;  // no episodes: an empty scale
     cell = std::max(8, o.cell);
     const int fs = std::max(1, o.font_scale);
-    for (const auto& m : b.methods) left = std::max(left, detail::text_width(m.name, fs));
-    left = std::max(left, detail::text_width("+68", 1) + 4) + 16 + 6 * 7;  // + elevation ticks
+    // The method names stand above their rows; left of the panels only the elevation ticks.
+    left = 8 + detail::text_width("+68", 1) + 12;
+    int name_w = 0;
+    for (const auto& m : b.methods) name_w = std::max(name_w, detail::text_width(m.name, fs));
     top = 8 + 3 * (8 * fs + 6) + 8 * fs + 8;  // title, two caption lines, the t = headers
     panel_width = azimuths * cell;
-    row_height = elevations * cell + 8 * fs + 10;  // panel, method name above
+    row_height = elevations * cell + 8 * fs + 16;  // panel, method name above
     bar_x = left + glimpses * (panel_width + gap) + 12;
-    width = bar_x + 20 + 12 + detail::text_width("100 %", 1) + 16;
+    width = std::max(bar_x + 20 + 12 + detail::text_width("100 %", 1) + 16, name_w + 16);
+    const auto caption = detail::behaviour_caption(azimuths);
+    for (std::size_t k = 0; k < caption.size(); ++k)
+      width = std::max(width, detail::text_width(caption[k], k ? 1 : fs) + 16);
     height = top + methods * row_height + 8 * fs + 36;  // azimuth ticks and their caption below
   }
   /// Top-left pixel of cell (elevation e, relative azimuth column c) of method m's panel of
@@ -85,14 +101,10 @@ inline Image behaviour_picture(const Behaviour& b, const BehaviourPictureOptions
   Image img(L.width, L.height, 3, 255);
   const auto text = [&](int x, int y, const std::string& s, const std::vector<std::uint8_t>& c,
                         int scale) { draw_text(img, x, y, s, c, scale); };
-  text(8, 8, "where each method's glimpses land", black, fs);
-  text(8, 8 + 8 * fs + 6,
-       "share of episodes per view at glimpse t: elevation x azimuth relative to the start view",
-       black, 1);
-  text(8, 8 + 8 * fs + 6 + 14,
-       "(columns: azimuth steps of " + format_number(360.0 / M, "%g") +
-           " deg, 0 = the start azimuth; rows: elevation, highest on top)",
-       black, 1);
+  const auto caption = detail::behaviour_caption(M);
+  text(8, 8, caption[0], black, fs);
+  text(8, 8 + 8 * fs + 6, caption[1], black, 1);
+  text(8, 8 + 8 * fs + 6 + 14, caption[2], black, 1);
   for (int t = 0; t < L.glimpses; ++t) {
     char h[16];
     std::snprintf(h, sizeof h, "t=%d", t + 1);

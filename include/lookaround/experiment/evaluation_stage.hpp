@@ -98,9 +98,9 @@ void write_episode_pictures(Ex& ex, const ViewgridBatch<G, std::uint8_t>& test,
         "test viewgrid " + std::to_string(items[k]) + " from the centre start (e" +
         std::to_string(centre.elevation) + ", a" + std::to_string(centre.azimuth) +
         "): lookaround's final error " + evaluation::format_number(final_errors[items[k]]) +
-        " x1000,\npick " + std::to_string(k + 1) + " of those nearest its median there, " +
-        evaluation::format_number(median) +
-        (best.empty() ? std::string() : "; beside it the best heuristic, " + best);
+        " x1000,\nrank " + std::to_string(k + 1) + " by distance to its median there (" +
+        evaluation::format_number(median) + " over " + std::to_string(final_errors.size()) +
+        " viewgrids)" + (best.empty() ? std::string() : "; beside it the best heuristic, " + best);
     write_png(s.out / file, evaluation::side_by_side(pictures, caption));
     md += "| " + file + " | " + std::to_string(items[k]) + " | " +
           evaluation::format_number(1000.0 * records[k].errors.back()) + " | " +
