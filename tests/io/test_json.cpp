@@ -25,9 +25,10 @@ TEST_CASE("parse_json reads every kind of value", "[io][json]") {
   CHECK(b->find("e")->kind == JsonValue::Kind::null);
   CHECK(v.find("s")->string == "x\"y\\z\n\xc3\xa9\xf0\x9f\x98\x80");
   CHECK(v.find("missing") == nullptr);
-  CHECK(v.object[0].first == "a");  // members in file order
+  CHECK(v.keys[0] == "a");  // members in file order
+  CHECK(v.keys.size() == v.values.size());
   CHECK(parse_json("[]").array.empty());
-  CHECK(parse_json("{}").object.empty());
+  CHECK(parse_json("{}").keys.empty());
 }
 
 TEST_CASE("parse_json refuses malformed text, naming where", "[io][json]") {

@@ -171,7 +171,10 @@ inline TrajectorySet parse_trajectories(std::string_view text,
   if (const JsonValue* s = doc.find("error_scale"); s && s->kind == K::number)
     set.error_scale = s->number;
   const int N = set.elevations, M = set.azimuths;
-  for (const auto& [name, mv] : detail::json_member(doc, "methods", K::object, what).object) {
+  const JsonValue& all = detail::json_member(doc, "methods", K::object, what);
+  for (std::size_t i = 0; i < all.keys.size(); ++i) {
+    const std::string& name = all.keys[i];
+    const JsonValue& mv = all.values[i];
     const std::string where = what + ": " + name;
     MethodTrajectories m;
     m.name = name;

@@ -15,7 +15,9 @@
 
 namespace lookaround {
 
-/// One JSON value; an object keeps its members in file order.
+/// One JSON value; an object keeps its members in file order, names in `keys` and values in
+/// `values` (parallel lists: a list of pairs of this still incomplete type does not compile
+/// with every standard library).
 struct JsonValue {
   enum class Kind { null, boolean, number, string, array, object };
   Kind kind = Kind::null;
@@ -23,12 +25,13 @@ struct JsonValue {
   double number = 0;
   std::string string;
   std::vector<JsonValue> array;
-  std::vector<std::pair<std::string, JsonValue>> object;
+  std::vector<std::string> keys;
+  std::vector<JsonValue> values;
 
   /// The member `key`, or nullptr (also when this is not an object).
   const JsonValue* find(const std::string& key) const {
-    for (const auto& [k, v] : object)
-      if (k == key) return &v;
+    for (std::size_t k = 0; k < keys.size(); ++k)
+      if (keys[k] == key) return &values[k];
     return nullptr;
   }
 };
@@ -72,7 +75,10 @@ class JsonParser {
       v.kind = JsonValue::Kind::object;
       ++p_;
       skip();
-      if (p_ < s_.size() && s_[p_] == '}') return ++p_, v;
+      if (p_ < s_.size() && s_[p_] == '}') {
+        ++p_;
+        return v;
+      }
       for (;;) {
         skip();
         if (p_ >= s_.size() || s_[p_] != '"') fail("expected a member name");
@@ -80,13 +86,18 @@ class JsonParser {
         skip();
         if (p_ >= s_.size() || s_[p_] != ':') fail("expected ':'");
         ++p_;
-        v.object.emplace_back(std::move(key), value(depth + 1));
+        JsonValue member = value(depth + 1);
+        v.keys.push_back(std::move(key));
+        v.values.push_back(std::move(member));
         skip();
         if (p_ < s_.size() && s_[p_] == ',') {
           ++p_;
           continue;
         }
-        if (p_ < s_.size() && s_[p_] == '}') return ++p_, v;
+        if (p_ < s_.size() && s_[p_] == '}') {
+          ++p_;
+          return v;
+        }
         fail("expected ',' or '}'");
       }
     }
@@ -94,7 +105,10 @@ class JsonParser {
       v.kind = JsonValue::Kind::array;
       ++p_;
       skip();
-      if (p_ < s_.size() && s_[p_] == ']') return ++p_, v;
+      if (p_ < s_.size() && s_[p_] == ']') {
+        ++p_;
+        return v;
+      }
       for (;;) {
         v.array.push_back(value(depth + 1));
         skip();
@@ -102,7 +116,10 @@ class JsonParser {
           ++p_;
           continue;
         }
-        if (p_ < s_.size() && s_[p_] == ']') return ++p_, v;
+        if (p_ < s_.size() && s_[p_] == ']') {
+          ++p_;
+          return v;
+        }
         fail("expected ',' or ']'");
       }
     }
