@@ -170,6 +170,12 @@ TEST_CASE("trajectories.json round-trips and inconsistent files are refused",
   CHECK_THROWS_WITH(parse_trajectories(bad("\"glimpses\": 2", "\"glimpses\": \"2\"")),
                     Contains("\"glimpses\" has the wrong type"));
   CHECK_THROWS_WITH(parse_trajectories(bad("[1, 1]]", "[1.5, 1]]")), Contains("an integer"));
+  CHECK_THROWS_WITH(parse_trajectories(bad("[1, 1]]", "[1, 17]]")),
+                    Contains("motion 0 is larger than the grid"));
+  CHECK_THROWS_WITH(parse_trajectories(bad("\"azimuths\": 8", "\"azimuths\": 100000")),
+                    Contains("1 to 256 elevations and azimuths, not 4 x 100000"));
+  CHECK_THROWS_WITH(parse_trajectories(bad("\"glimpses\": 2", "\"glimpses\": 5000")),
+                    Contains("glimpses must be 1 to 1024"));
   CHECK_THROWS_WITH(parse_trajectories(good.substr(0, 60), "run/trajectories.json"),
                     Contains("run/trajectories.json: malformed JSON at byte"));
   CHECK_THROWS_WITH(read_trajectories(dir / "missing.json"), Contains("cannot open"));

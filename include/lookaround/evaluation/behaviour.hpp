@@ -78,7 +78,7 @@ struct MethodBehaviour {
 struct Behaviour {
   int elevations = 0, azimuths = 0;
   MotionWindow window;
-  std::vector<MethodBehaviour> methods;  ///< the set's methods with T >= 2, in its order
+  std::vector<MethodBehaviour> methods;  ///< the set's methods with T >= 2 and episodes, in order
 };
 
 namespace detail {
@@ -156,7 +156,8 @@ struct BehaviourCounts {
 };
 }  // namespace detail
 
-/// The behaviour of every method of `set` that moves (T >= 2; one-view is left out). Expects
+/// The behaviour of every method of `set` that moves (T >= 2; one-view is left out) in at least
+/// one episode. Expects
 /// consistent trajectories (as trajectory_set makes and parse_trajectories checks); an episode's
 /// start is its first view.
 inline Behaviour behaviour(const TrajectorySet& set) {
@@ -174,7 +175,7 @@ inline Behaviour behaviour(const TrajectorySet& set) {
         b.window.max_azimuth = std::max(b.window.max_azimuth, d.azimuth);
       }
   for (const auto& m : set.methods) {
-    if (m.glimpses < 2) continue;
+    if (m.glimpses < 2 || m.episodes.empty()) continue;
     const auto T = static_cast<std::size_t>(m.glimpses);
     detail::BehaviourCounts all;
     std::vector<detail::BehaviourCounts> by(static_cast<std::size_t>(N));

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -166,8 +167,11 @@ inline TrajectorySet parse_trajectories(std::string_view text,
   TrajectorySet set;
   set.elevations = json_int(detail::json_member(doc, "elevations", K::number, what), what);
   set.azimuths = json_int(detail::json_member(doc, "azimuths", K::number, what), what);
-  if (set.elevations < 1 || set.azimuths < 1)
-    throw std::runtime_error(what + ": the grid must have at least one elevation and azimuth");
+  // Bounds well past any viewgrid and budget (the examples allow T <= 64), so that what the
+  // statistics allocate (T x N x M per method, motions within the grid) stays small.
+  if (set.elevations < 1 || set.azimuths < 1 || set.elevations > 256 || set.azimuths > 256)
+    throw std::runtime_error(what + ": the grid must have 1 to 256 elevations and azimuths, not " +
+                             std::to_string(set.elevations) + " x " + std::to_string(set.azimuths));
   if (const JsonValue* s = doc.find("error_scale"); s && s->kind == K::number)
     set.error_scale = s->number;
   const int N = set.elevations, M = set.azimuths;
@@ -179,7 +183,8 @@ inline TrajectorySet parse_trajectories(std::string_view text,
     MethodTrajectories m;
     m.name = name;
     m.glimpses = json_int(detail::json_member(mv, "glimpses", K::number, where), where);
-    if (m.glimpses < 1) throw std::runtime_error(where + ": glimpses must be >= 1");
+    if (m.glimpses < 1 || m.glimpses > 1024)
+      throw std::runtime_error(where + ": glimpses must be 1 to 1024");
     const auto T = static_cast<std::size_t>(m.glimpses);
     const auto& list = detail::json_member(mv, "episodes", K::array, where).array;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -218,6 +223,9 @@ inline TrajectorySet parse_trajectories(std::string_view text,
                                    std::to_string(M) + " grid");
         if (t == 0) continue;
         const Motion d = tr.motions[t - 1];
+        if (std::abs(d.elevation) > N || std::abs(d.azimuth) > M)
+          throw std::runtime_error(at + ": motion " + std::to_string(t - 1) +
+                                   " is larger than the grid");
         const GridPosition q = tr.views[t - 1];
         const int e = q.elevation + d.elevation;
         const int clamped = std::clamp(e, 0, N - 1), wrapped = ((e % N) + N) % N;
