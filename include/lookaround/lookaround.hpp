@@ -10,6 +10,7 @@
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/core/random.hpp"
 #include "lookaround/core/shuffle.hpp"
+#include "lookaround/core/stop.hpp"
 #include "lookaround/data/dataset.hpp"
 #include "lookaround/data/native_format.hpp"
 #include "lookaround/env/look_around_env.hpp"

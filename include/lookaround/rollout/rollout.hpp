@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "lookaround/core/stop.hpp"
 #include "lookaround/env/look_around_env.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/nn/mse_loss.hpp"
@@ -95,6 +96,7 @@ struct Rollout {
                   "Rollout: the policy must satisfy lookaround::policies::ExplorationPolicy");
     static_assert(RewardShaper<Reward, Env>, "Rollout: Reward must satisfy RewardShaper");
     static_assert(Imitation<Imitate, Env>, "Rollout: Imitate must satisfy Imitation");
+    throw_if_stop_requested();  // a host's Ctrl-C (core/stop.hpp): between batches, cheaply
     const int T = o.glimpses;
     if (T < 1)
       throw std::invalid_argument("Rollout: glimpses must be >= 1, got " + std::to_string(T));
