@@ -12,6 +12,7 @@
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/evaluation/multi_run.hpp>
 #include <lookaround/experiment/experiment.hpp>
+#include "example_host.hpp"
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
 #include <lookaround/adapters/model_weights.hpp>
 #endif
@@ -54,7 +55,8 @@ template <ViewgridGeometry G>
 int run_example(int argc, char** argv, const std::string& name, const std::string& summary,
                 ExampleSizes full, ExampleSizes quick, ExperimentSettings defaults,
                 const MakeData<G>& make_data,
-                const std::function<void(adapters::ExperimentFlags&)>& data_flags = {}) {
+                const std::function<void(adapters::ExperimentFlags&)>& data_flags = {},
+                ExampleHost* host = nullptr) {
   const std::string program = "lookaround_" + name;
 #ifdef LOOKAROUND_HAVE_MPI
   // Under mpirun -np K every rank runs this; one process without mpirun is a world of one.
@@ -88,6 +90,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (host && e.get_exit_code() != 0) throw std::invalid_argument(program + ": " + e.what());
     return app.exit(e);
   }
   try {
@@ -173,6 +176,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       std::printf("\nwall time: data %.0f s", data_seconds);
       for (const auto& [stage, sec] : ex.seconds()) std::printf(", %s %.0f s", stage.c_str(), sec);
       std::printf("\nrun folder: %s\n", s.out.string().c_str());
+      if (host) host->runs.emplace_back(s.out, r);
       return r;
     };
     const std::vector<int> budgets = flags.budgets();
@@ -219,6 +223,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     evaluation::print_seed_summary(std::cout, runs);
     return 0;
   } catch (const std::exception& e) {
+    if (host) throw;  // the host reports it (its type kept)
 #ifdef LOOKAROUND_HAVE_MPI
     // The other ranks may wait in a collective: end them all, naming this rank.
     if (world.size() > 1) mpi::MpiSession::abort(world.comm(), program + ": " + e.what());

@@ -4,16 +4,16 @@
 
 #include "../common/run_example.hpp"
 
-using namespace lookaround;
+namespace lookaround::examples {
 
-int main(int argc, char** argv) {
+int modelnet_program(int argc, char** argv, ExampleHost* host) {
   // 32 epochs of rnd-actions and of lookaround, in bf16 (README): on objects the policy's lead
   // over the heuristics grows with training (8 epochs: 0 to 6.6 %, 60: 8.8 to 13.1 %), and bf16
   // DECODE pays for 32 within 30 minutes. rnd-actions trains as long, since the heuristics run
   // on its model.
-  const examples::ExampleSizes full{1024, 64, 96, 10, 32, 32, 32};
-  const examples::ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
-  examples::ExperimentSettings defaults;
+  const ExampleSizes full{1024, 64, 96, 10, 32, 32, 32};
+  const ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
+  ExperimentSettings defaults;
   defaults.model.precision = nn::Precision::bf16;
   // The revisit prior (README, objects variants): without it the policies of seeds 2 and 3
   // spent 6-9 % of glimpses 2-4 on views they had just seen; with 4, lookaround's three-seed
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   // below rnd-actions instead of 6.7 %; objects have no pole row for random motion to learn.
   defaults.train.lr = 1e-4;
   defaults.train.policy_lr = 1e-3;
-  return examples::run_example<modelnet>(
+  return run_example<modelnet>(
       argc, argv, "modelnet",
       "Trains one-view, rnd-actions, lookaround and lookaround+spl on procedural objects of\n"
       "the training categories, evaluates every baseline on objects of held-out categories\n"
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
         unseen.val = 0;
         unseen.test = test;
         unseen.seed = seed + 1000;
-        examples::ExampleData<modelnet> d;
+        ExampleData<modelnet> d;
         d.train = make_object_dataset<modelnet>(ObjectGroup::training, seen);
         d.test = make_object_dataset<modelnet>(ObjectGroup::heldout, unseen).test.viewgrids;
         d.test_description = "objects of held-out categories";
@@ -92,5 +92,8 @@ int main(int argc, char** argv) {
         flags.option("transfer-train", "",
                      "held-out-group training objects model A's heads and the supervised "
                      "policies learn from (default 384, --quick 48)");
-      });
+      },
+      host);
 }
+
+}  // namespace lookaround::examples
