@@ -127,9 +127,59 @@ else()
                  "libjpeg62-turbo-dev): PNG/JPEG programs and tests are skipped")
 endif()
 
+
+# The Python module lookaround (python/: pybind11 over the same headers; Debian's pybind11-dev,
+# python3-dev, python3-numpy; its tests need python3-pytest). ON by default when they are
+# found. Only its own target links Python.
+if(NOT DEFINED Python3_EXECUTABLE)
+  # The first python3 on PATH may be one without numpy (a pyenv shim): take the first that has it.
+  find_program(LOOKAROUND_PATH_PYTHON3 python3)
+  foreach(candidate IN ITEMS ${LOOKAROUND_PATH_PYTHON3} /usr/bin/python3)
+    if(EXISTS "${candidate}")
+      execute_process(COMMAND "${candidate}" -c "import numpy" RESULT_VARIABLE no_numpy
+                      OUTPUT_QUIET ERROR_QUIET)
+      if(no_numpy EQUAL 0)
+        set(Python3_EXECUTABLE "${candidate}" CACHE FILEPATH "Python interpreter (module, tests)")
+        break()
+      endif()
+    endif()
+  endforeach()
+endif()
+find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 2.6 CONFIG QUIET)
+endif()
+set(lookaround_python_default OFF)
+if(Python3_FOUND AND pybind11_FOUND)
+  execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import numpy" RESULT_VARIABLE no_numpy
+                  OUTPUT_QUIET ERROR_QUIET)
+  if(no_numpy EQUAL 0)
+    set(lookaround_python_default ON)
+  endif()
+endif()
+option(LOOKAROUND_WITH_PYTHON "Build and test the Python module (python/)" ${lookaround_python_default})
+set(LOOKAROUND_PYTHON_GEOMETRIES "sun360;modelnet;sun360_16;modelnet_16" CACHE STRING
+    "Geometries the Python module is built for")
+option(LOOKAROUND_PYTHON_EXPERIMENTS "Python module: run_experiment (the example programs' bodies)" ON)
+if(LOOKAROUND_WITH_PYTHON)
+  find_package(Python3 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  if(NOT DEFINED LOOKAROUND_PYTHON_INSTALL_DIR)
+    # Relative to the prefix, where that interpreter looks (Debian: .../dist-packages).
+    execute_process(COMMAND "${Python3_EXECUTABLE}" -c
+      "import sysconfig as s; p = s.get_path('platlib', 'posix_prefix', {'platbase': '', 'base': ''}).lstrip('/'); print(p.replace('site-packages', 'dist-packages') if 'dist-packages' in s.get_path('purelib') else p)"
+      OUTPUT_VARIABLE python_dir OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(LOOKAROUND_PYTHON_INSTALL_DIR "${python_dir}" CACHE STRING
+        "Where cmake --install puts the lookaround package, relative to the prefix")
+  endif()
+endif()
+
 if(LOOKAROUND_BUILD_EXAMPLES)
   add_subdirectory(apps)
   add_subdirectory(examples)
+endif()
+if(LOOKAROUND_WITH_PYTHON)
+  add_subdirectory(python)  # after examples: run_experiment links their bodies
 endif()
 if(LOOKAROUND_BUILD_TESTS)
   enable_testing()
