@@ -14,6 +14,7 @@ packages=(
   libopencv-dev               # the optional OpenCV adapter (LOOKAROUND_WITH_OPENCV)
   libopenmpi-dev openmpi-bin  # the optional MPI adapter (LOOKAROUND_WITH_MPI)
   nlohmann-json3-dev          # JSON for the safetensors weights adapter (LOOKAROUND_WITH_SAFETENSORS)
+  python3-dev python3-numpy pybind11-dev python3-pytest  # the Python module and its tests
   libbenchmark-dev            # benchmarks (optional)
   "$@"                        # extra packages a caller asks for (scripts/setup-benchmarks.sh)
 )
