@@ -46,29 +46,40 @@ def vec_python(vec, iterations):
     return (time.perf_counter() - t0) / iterations
 
 
+# Python and C++ alternate in short chunks, so a busy host slows both alike; the median and the
+# best chunk are printed.
 env = lookaround.LookAroundEnv(data, glimpses=4)
-print("LookAroundEnv.step (sun360, no model), microseconds per step:")
-print("round  python  C++ it wraps  overhead")
+print("LookAroundEnv.step (sun360, no model), microseconds per step "
+      "(median / best of chunks of 500 episodes):")
+print("round  python       C++ it wraps  overhead")
 for r in range(args.rounds):
-    py = single_python(env, args.episodes)
-    cpp = env._time_core_steps(args.episodes)
-    print(f"{r + 1:5d}  {py * 1e6:6.2f}  {cpp * 1e6:12.2f}  {(py - cpp) * 1e6:8.2f}")
+    py, cpp = [], []
+    for _ in range(max(1, args.episodes // 500)):
+        py.append(single_python(env, 500))
+        cpp.append(env._time_core_steps(500))
+    over = np.subtract(py, cpp)
+    print(f"{r + 1:5d}  {np.median(py) * 1e6:5.2f} / {min(py) * 1e6:4.2f}  "
+          f"{np.median(cpp) * 1e6:5.2f} / {min(cpp) * 1e6:4.2f}  "
+          f"{np.median(over) * 1e6:5.2f} / {(min(py) - min(cpp)) * 1e6:4.2f}")
+
+
+def vec_rounds(vec, steps, chunks, label):
+    print(f"\n{label}, steps per second (median of {chunks} chunks of {steps} steps):")
+    print("round  python  C++ loop  python / C++")
+    for r in range(args.rounds):
+        py, cpp = [], []
+        for _ in range(chunks):
+            py.append(vec_python(vec, steps))
+            cpp.append(vec._time_core_steps(steps))
+        ratio = np.median(np.divide(cpp, py))
+        print(f"{r + 1:5d}  {1 / np.median(py):6.1f}  {1 / np.median(cpp):8.1f}  {ratio:12.3f}")
+
 
 for copy in (True, False):
     vec = lookaround.VecEnv(data, batch=64, glimpses=4, copy=copy)
-    print(f"\nVecEnv(batch=64, copy={copy}).step (no model), steps per second:")
-    print("round  python    C++ loop  python / C++")
-    for r in range(args.rounds):
-        py = vec_python(vec, 2000)
-        cpp = vec._time_core_steps(2000)
-        print(f"{r + 1:5d}  {1 / py:8.0f}  {1 / cpp:8.0f}  {cpp / py:12.3f}")
+    vec_rounds(vec, 100, 10, f"VecEnv(batch=64, copy={copy}).step (no model)")
 
 if args.model:
     model = lookaround.Model.load(args.model)
     vec = lookaround.VecEnv(data, batch=64, glimpses=4, model=model)
-    print("\nVecEnv(batch=64, model).step, steps per second:")
-    print("round  python  C++ loop  python / C++")
-    for r in range(args.rounds):
-        py = vec_python(vec, 40)
-        cpp = vec._time_core_steps(40)
-        print(f"{r + 1:5d}  {1 / py:6.1f}  {1 / cpp:8.1f}  {cpp / py:12.3f}")
+    vec_rounds(vec, 8, 3, "VecEnv(batch=64, model).step")
