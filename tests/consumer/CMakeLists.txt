@@ -19,8 +19,9 @@ set_tests_properties(consumer.run PROPERTIES FIXTURES_REQUIRED consumer_built
                      PASS_REGULAR_EXPRESSION "consumer ok")
 if(TARGET lookaround_python)
   # The installed Python package imports from the prefix and steps an episode.
+  list(GET LOOKAROUND_PYTHON_GEOMETRIES 0 geometry)
   add_test(NAME consumer.python
-           COMMAND ${Python3_EXECUTABLE} -c "import lookaround; d = lookaround.scenes(2, 0, 0, geometry='${LOOKAROUND_PYTHON_GEOMETRIES}'.split(';')[0]); e = lookaround.LookAroundEnv(d); e.reset(seed=1); e.step(0); print('python ok')")
+           COMMAND ${Python3_EXECUTABLE} -c "import lookaround; d = lookaround.scenes(2, 0, 0, geometry='${geometry}'); e = lookaround.LookAroundEnv(d); e.reset(seed=1); e.step(0); print('python ok')")
   set_tests_properties(consumer.python PROPERTIES FIXTURES_REQUIRED consumer_installed
     ENVIRONMENT "PYTHONPATH=${prefix}/${LOOKAROUND_PYTHON_INSTALL_DIR}"
     PASS_REGULAR_EXPRESSION "python ok")
