@@ -6,9 +6,14 @@
 //   lookaround_python_reference agent DATA.lkd SPLIT CHECKPOINT VIEWGRID E A GLIMPSES
 //   lookaround_python_reference init DATA.lkd OUT.ckpt POLE_PRIOR SEED
 //     (a freshly initialised model with the data's mean: a checkpoint for the tests in seconds)
+//   lookaround_python_reference safetensors CHECKPOINT OUT.safetensors
+//     (adapters::export_safetensors, in a build with LOOKAROUND_WITH_SAFETENSORS)
 // ACTIONS: comma-separated action indices (T - 1 of them). Geometry: sun360.
 #include <cstdio>
 #include <lookaround/agent/agent.hpp>
+#ifdef LOOKAROUND_HAVE_SAFETENSORS
+#include <lookaround/adapters/model_weights.hpp>
+#endif
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/model/model_io.hpp>
 #include <lookaround/rollout/rollout.hpp>
@@ -72,6 +77,14 @@ int main(int argc, char** argv) {
     return 0;
   }
   const std::string mode = argc > 1 ? argv[1] : "";
+  if (argc == 4 && mode == "safetensors") {
+#ifdef LOOKAROUND_HAVE_SAFETENSORS
+    adapters::export_safetensors<G, A>(argv[2], argv[3]);
+    return 0;
+#else
+    return 77;  // not built with safetensors
+#endif
+  }
   if (argc != (mode == "agent" ? 9 : 10)) {
     std::fprintf(stderr, "usage: see the header of reference_episode.cpp\n");
     return 2;

@@ -64,3 +64,27 @@ def test_agent_from_a_loaded_model(model, data):
     agent = lookaround.Agent(model, seed=3)
     view = data.viewgrids("test")[1, 0, 0]
     assert 0 <= agent.act(view, (0, 0, 0), greedy=False) < 25
+
+
+def test_model_load_reads_safetensors(checkpoint, workdir, model, data):
+    """The checkpoint exported by adapters::export_safetensors loads to the same model."""
+    import subprocess
+    from conftest import reference
+    path = workdir / "init.safetensors"
+    try:
+        reference("safetensors", checkpoint, path)
+    except subprocess.CalledProcessError as e:
+        if e.returncode == 77:
+            pytest.skip("built without LOOKAROUND_WITH_SAFETENSORS")
+        raise
+    st = lookaround.Model.load(path)
+    assert st.format == "safetensors" and st.geometry == "sun360"
+    assert st.mean == model.mean and st.metadata["pole_prior"] == "2"
+    env = lookaround.LookAroundEnv(data, seed=0)
+    obs, _ = env.reset(seed=4)
+    a = model.step(obs["view"][None], obs["proprioception"][None], t=0)
+    b = st.step(obs["view"][None], obs["proprioception"][None], t=0)
+    for key in ("reconstruction", "probabilities", "value"):
+        assert np.array_equal(a[key], b[key])
+    agent = lookaround.Agent.load(path)
+    assert 0 <= agent.act(obs["view"], obs["proprioception"]) < 25
