@@ -43,6 +43,22 @@ def test_run_experiment_returns_the_results(run):
 
 
 @needs_experiments
+def test_run_experiment_releases_the_gil(data_file, tmp_path):
+    import threading
+    done = []
+    worker = threading.Thread(target=lambda: done.append(lookaround.run_experiment(
+        "sun360", [*QUICK, "--data", str(data_file), "--out", str(tmp_path / "r")])))
+    worker.start()
+    ticks = 0
+    while worker.is_alive():  # Python runs beside the experiment
+        time.sleep(0.01)
+        ticks += 1
+    worker.join()
+    assert done and done[0]["run_folder"] == str(tmp_path / "r")
+    assert ticks > 20
+
+
+@needs_experiments
 def test_bad_flags_raise_with_clis_message():
     with pytest.raises(ValueError, match="--no-such-flag"):
         lookaround.run_experiment("sun360", ["--no-such-flag"])
