@@ -13,6 +13,7 @@
 #include <lookaround/evaluation/multi_run.hpp>
 #include <lookaround/experiment/experiment.hpp>
 #include <thread>
+#include "example_host.hpp"
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
 #include <lookaround/adapters/model_weights.hpp>
 #endif
@@ -64,7 +65,8 @@ template <ViewgridGeometry G>
 int run_example(int argc, char** argv, const std::string& name, const std::string& summary,
                 ExampleSizes full, ExampleSizes quick, ExperimentSettings defaults,
                 const MakeData<G>& make_data,
-                const std::function<void(adapters::ExperimentFlags&)>& data_flags = {}) {
+                const std::function<void(adapters::ExperimentFlags&)>& data_flags = {},
+                ExampleHost* host = nullptr) {
   const std::string program = "lookaround_" + name;
 #ifdef LOOKAROUND_HAVE_MPI
   // Under mpirun -np K every rank runs this; one process without mpirun is a world of one.
@@ -98,6 +100,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (host && e.get_exit_code() != 0) throw std::invalid_argument(program + ": " + e.what());
     return app.exit(e);
   }
   try {
@@ -201,6 +204,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       for (const auto& [stage, sec] : ex.seconds())
         if (stage != "data") std::printf(", %s %.0f s", stage.c_str(), sec);
       std::printf("\nrun folder: %s\n", s.out.string().c_str());
+      if (host) host->runs.emplace_back(s.out, r);
       return r;
     };
     const std::vector<int> budgets = flags.budgets();
@@ -247,6 +251,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
     evaluation::print_seed_summary(std::cout, runs);
     return 0;
   } catch (const std::exception& e) {
+    if (host) throw;  // the host reports it (its type kept)
 #ifdef LOOKAROUND_HAVE_MPI
     // The other ranks may wait in a collective: end them all, naming this rank.
     if (world.size() > 1) mpi::MpiSession::abort(world.comm(), program + ": " + e.what());

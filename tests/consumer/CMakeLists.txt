@@ -30,3 +30,13 @@ foreach(request 0.1 0.3 1.0)
                    -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/refuses.cmake)
   set_tests_properties(consumer.refuses_${name} PROPERTIES FIXTURES_REQUIRED consumer_installed)
 endforeach()
+                     PASS_REGULAR_EXPRESSION "consumer ok")
+if(TARGET lookaround_python)
+  # The installed Python package imports from the prefix and steps an episode.
+  list(GET LOOKAROUND_PYTHON_GEOMETRIES 0 geometry)
+  add_test(NAME consumer.python
+           COMMAND ${Python3_EXECUTABLE} -c "import lookaround; d = lookaround.scenes(2, 0, 0, geometry='${geometry}'); e = lookaround.LookAroundEnv(d); e.reset(seed=1); e.step(0); print('python ok')")
+  set_tests_properties(consumer.python PROPERTIES FIXTURES_REQUIRED consumer_installed
+    ENVIRONMENT "PYTHONPATH=${prefix}/${LOOKAROUND_PYTHON_INSTALL_DIR}"
+    PASS_REGULAR_EXPRESSION "python ok")
+endif()
