@@ -30,7 +30,6 @@ foreach(request 0.1 0.3 1.0)
                    -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/refuses.cmake)
   set_tests_properties(consumer.refuses_${name} PROPERTIES FIXTURES_REQUIRED consumer_installed)
 endforeach()
-                     PASS_REGULAR_EXPRESSION "consumer ok")
 if(TARGET lookaround_python)
   # The installed Python package imports from the prefix and steps an episode.
   list(GET LOOKAROUND_PYTHON_GEOMETRIES 0 geometry)
