@@ -26,6 +26,13 @@ for name, c in rows.items():
         assert abs(float(c[col]) - m[k]) < 0.0051, (name, k, c[col], m[k])
 transfer = (run / 'transfer.md').read_text().strip()
 
+# The commit the run was built from (its run.json), named in every seed-1 heading.
+commit = json.loads((run / 'run.json').read_text())['commit']
+assert commit != 'unknown' and not commit.endswith('-dirty'), f'run built from {commit}: not a clean commit'
+date = subprocess.run(['git', '-C', str(root), 'log', '-1', '--format=%cs', commit],
+                      capture_output=True, text=True, check=True).stdout.strip()
+stamp = f'{commit[:7]} ({date})'
+
 def block(text, key, body):
     a, b = f'<!-- PENDING:{key} -->', f'<!-- /PENDING:{key} -->'
     i, j = text.index(a), text.index(b) + len(b)
@@ -73,6 +80,9 @@ if ds == 'sun360':
                             'those of the sun360 default run at 4dc6219 (2026-12-22):')
     readme = readme.replace('<img src="docs/episode_sun360.png" width="300"> <img src="docs/convergence_sun360.png" width="480">',
                             '<img src="docs/results/sun360_episode_0.png" width="300"> <img src="docs/results/sun360_convergence.png" width="480">')
+res = res.replace('4dc6219 (2026-12-22)', stamp).replace('at 4dc6219 (default flags)', f'at {commit[:7]} (default flags)')
+readme = readme.replace('4dc6219 (2026-12-22)', stamp)
+readme = readme.replace('the seed-1 column, run at\none stated commit, is still to be filled in (–)', f'the seed-1 column at {stamp}')
 if dry:
     print('\n'.join(table)); print(transfer); print('\n'.join(new))
 else:
