@@ -195,6 +195,11 @@ def run_experiment(name, args=()):
     args = [_os.fspath(a) if isinstance(a, _os.PathLike) else str(a) for a in args]
     runs = []
     for folder, text in _core.run_experiment(name, args):
+        # The file itself when it is there: it also carries the version and commit (run.json's).
+        on_disk = _os.path.join(folder, "results.json")
+        if _os.path.isfile(on_disk):
+            with open(on_disk) as f:
+                text = f.read()
         r = _json.loads(text)
         r["run_folder"] = folder
         runs.append(r)
