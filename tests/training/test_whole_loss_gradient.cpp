@@ -20,13 +20,13 @@ using WlEnv = LookAroundEnv<WlG, paper_actions, double>;
 using Tensor = nn::Tensor<double>;
 constexpr int kGlimpses = 4;
 constexpr int kBatch = 5;
-// Under ASan + UBSan a forward pass is ~50x slower: there the first case alone, two coordinates
-// a tensor (the code paths are the same; the full check runs in the plain build).
+// Under ASan + UBSan a forward pass is ~50x slower: there the first case alone (the code paths
+// are the same; the three run in the plain build). Eight coordinates a tensor in both: with two,
+// a bias whose probed units were both inactive compared noise with zero.
+constexpr std::size_t kProbes = 8;
 #ifdef LOOKAROUND_SANITIZED
-constexpr std::size_t kProbes = 2;
 constexpr std::size_t kCases = 1;
 #else
-constexpr std::size_t kProbes = 8;
 constexpr std::size_t kCases = 3;
 #endif
 
