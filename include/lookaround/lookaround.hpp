@@ -41,6 +41,6 @@
 #include "lookaround/training/trainer.hpp"
 #include "lookaround/transfer/supervised_policy.hpp"
 #include "lookaround/transfer/transfer_evaluator.hpp"
+#include "lookaround/version.hpp"
 #include "lookaround/viewgrid/transforms.hpp"
 #include "lookaround/viewgrid/viewgrid_batch.hpp"
-#include "lookaround/version.hpp"
