@@ -28,6 +28,7 @@ lookaround_fuzz_target(fuzz_off)
 lookaround_fuzz_target(fuzz_native)
 lookaround_fuzz_target(fuzz_checkpoint)
 lookaround_fuzz_target(fuzz_one_view)
+lookaround_fuzz_target(fuzz_trajectories)
 if(TARGET lookaround::stb)
   lookaround_fuzz_target(fuzz_image LIBS lookaround::stb)
   # The seed writer: an ordinary program (it writes PNG and JPEG seeds too).

@@ -3,6 +3,7 @@
 //   lookaround_fuzz_seeds <fuzz folder>
 // Committed; re-run when a format changes. A new target adds one block here.
 #include <lookaround/data/native_format.hpp>
+#include <lookaround/evaluation/trajectories.hpp>
 #include <lookaround/io/png.hpp>
 #include <lookaround/model/checkpoint.hpp>
 #include <lookaround/optim/adam.hpp>
@@ -114,6 +115,33 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < t.view_error.size(); ++i)
       t.view_error[i] = static_cast<float>(i % 97) / 97.0f;
     sidekicks::save_one_view_tables(one_view / "sun360.lkov", t, fuzz::one_view_key);
+  }
+
+  // trajectories.json: two methods on the sun360 grid (a wrap in azimuth, a clamp at the top,
+  // a return), one on a 1 x 12 ring; write_trajectories's own layout.
+  const fs::path trajectories = folder(root, "fuzz_trajectories");
+  {
+    using evaluation::Trajectory;
+    evaluation::TrajectorySet set{4, 8, 1000.0, {}};
+    Trajectory a{3,
+                 {0, 7},
+                 {{0, 1}, {-1, 0}, {1, -1}},
+                 {{0, 7}, {0, 0}, {0, 0}, {1, 7}},
+                 {9.5, 8.25, 8.25, 7.0}};
+    Trajectory b{5,
+                 {2, 3},
+                 {{1, 2}, {-1, -2}, {0, 1}},
+                 {{2, 3}, {3, 5}, {2, 3}, {2, 4}},
+                 {11.0, 9.0, 9.0, 8.5}};
+    set.methods.push_back({"lookaround", 4, {a, b}});
+    set.methods.push_back({"one-view", 1, {Trajectory{3, {0, 7}, {}, {{0, 7}}, {12.0}}}});
+    evaluation::write_trajectories(trajectories / "sun360.json", set);
+    evaluation::TrajectorySet ring{1, 12, 1000.0, {}};
+    ring.methods.push_back(
+        {"rnd-actions",
+         3,
+         {Trajectory{0, {0, 11}, {{0, 2}, {0, -3}}, {{0, 11}, {0, 1}, {0, 10}}, {4.0, 3.0, 2.5}}}});
+    evaluation::write_trajectories(trajectories / "ring.json", ring);
   }
 
   // Images: PNG of every channel count, JPEG colour and gray, and the headers fuzzing found.

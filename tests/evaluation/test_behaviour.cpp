@@ -176,6 +176,18 @@ TEST_CASE("trajectories.json round-trips and inconsistent files are refused",
                     Contains("1 to 256 elevations and azimuths, not 4 x 100000"));
   CHECK_THROWS_WITH(parse_trajectories(bad("\"glimpses\": 2", "\"glimpses\": 5000")),
                     Contains("glimpses must be 1 to 1024"));
+  // 300 glimpses on a 256 x 256 grid would make behaviour()'s landing map 150 MiB; 256 fit.
+  const std::string big =
+      bad("\"elevations\": 4, \"azimuths\": 8", "\"elevations\": 256, \"azimuths\": 256");
+  const auto glimpses = [&](const std::string& t) {
+    std::string s = big;
+    s.replace(s.find("\"glimpses\": 2"), 13, "\"glimpses\": " + t);
+    return s;
+  };
+  CHECK_THROWS_WITH(parse_trajectories(glimpses("300")),
+                    Contains("300 glimpses on a 256 x 256 grid are more than 2^24 landing cells"));
+  CHECK_THROWS_WITH(parse_trajectories(glimpses("256")),
+                    Contains("2 views, 1 motions and 2 errors for T = 256"));
   CHECK_THROWS_WITH(parse_trajectories(good.substr(0, 60), "run/trajectories.json"),
                     Contains("run/trajectories.json: malformed JSON at byte"));
   CHECK_THROWS_WITH(read_trajectories(dir / "missing.json"), Contains("cannot open"));

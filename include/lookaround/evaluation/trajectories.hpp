@@ -185,6 +185,11 @@ inline TrajectorySet parse_trajectories(std::string_view text,
     m.glimpses = json_int(detail::json_member(mv, "glimpses", K::number, where), where);
     if (m.glimpses < 1 || m.glimpses > 1024)
       throw std::runtime_error(where + ": glimpses must be 1 to 1024");
+    // behaviour() keeps a T x N x M landing map per method: 2^24 cells (128 MiB) at most.
+    if (static_cast<long>(m.glimpses) * N * M > (1L << 24))
+      throw std::runtime_error(where + ": " + std::to_string(m.glimpses) + " glimpses on a " +
+                               std::to_string(N) + " x " + std::to_string(M) +
+                               " grid are more than 2^24 landing cells");
     const auto T = static_cast<std::size_t>(m.glimpses);
     const auto& list = detail::json_member(mv, "episodes", K::array, where).array;
     for (std::size_t k = 0; k < list.size(); ++k) {
