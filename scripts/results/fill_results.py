@@ -62,6 +62,18 @@ for f, cap, w in pics:
     md.append(f'{cap} (`{f}`):\n\n<img src="results/{ds}_{f}" width="{w}">\n')
 res = block(res, f'{ds}-pictures', '\n'.join(md))
 
+# 2b. behaviour: the all-starts table of behaviour.md and behaviour.png
+beh = (run / 'behaviour.md').read_text().split('\n')
+k = beh.index('## All start elevations') + 1
+while not beh[k].startswith('|'): k += 1
+btable = []
+while k < len(beh) and beh[k].startswith('|'):
+    btable.append(beh[k]); k += 1
+if not dry: pngz.recompress(run / 'behaviour.png', out / f'{ds}_behaviour.png')
+res = block(res, f'{ds}-behaviour',
+            f"`behaviour.md` of the same run (all start elevations):\n\n" + '\n'.join(btable) +
+            f'\n\nWhere the glimpses land (`behaviour.png`):\n\n<img src="results/{ds}_behaviour.png" width="640">\n')
+
 # 3. README: the seed-1 column
 readme = (root / 'README.md').read_text()
 a, b = f'<!-- PENDING:readme-{ds} -->', f'<!-- /PENDING:readme-{ds} -->'
@@ -84,7 +96,7 @@ res = res.replace('4dc6219 (2026-12-22)', stamp).replace('at 4dc6219 (default fl
 readme = readme.replace('4dc6219 (2026-12-22)', stamp)
 readme = readme.replace('the seed-1 column, run at\none stated commit, is still to be filled in (–)', f'the seed-1 column at {stamp}')
 if dry:
-    print('\n'.join(table)); print(transfer); print('\n'.join(new))
+    print('\n'.join(table)); print(transfer); print('\n'.join(btable)); print('\n'.join(new))
 else:
     (root / 'docs/results.md').write_text(res); (root / 'README.md').write_text(readme)
     print('filled', ds)
