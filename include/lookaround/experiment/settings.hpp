@@ -115,7 +115,7 @@ struct ExperimentSettings {
   /// their own motions (as rnd-actions does with random ones, and the published code's
   /// demo-actions with the demonstrations), so no baseline is judged on a model that never saw its
   /// trajectories. Off (the prototype's protocol): they run on the rnd-actions model, so the rows
-  /// differ only in the motions. Measured in README.md.
+  /// differ only in the motions. Measured in docs/results-history.md.
   bool own_baseline_models = false;
   sidekicks::RewardSidekickOptions reward_sidekick;
   sidekicks::DemonstrationOptions demonstration = default_demonstration();

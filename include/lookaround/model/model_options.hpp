@@ -51,7 +51,8 @@ struct ModelOptions {
   /// the logit of every motion that would show the agent the view it is on (a motion clamped
   /// to none at the top or bottom row, or no motion) or the view its last motion came from, as
   /// the pole prior is. The objects policies of two seeds spent 6-9 % of their later glimpses
-  /// so (README). 0 is off; it needs the absolute elevation (known_elevation).
+  /// so (docs/experiments/revisit-prior.md). 0 is off; it needs the absolute elevation
+  /// (known_elevation).
   double revisit_prior = 0.0;
   /// What DECODE's up-convolutions multiply in: fp32, or bf16 operands with fp32 sums
   /// (nn/precision.hpp), twice the multiply-adds per instruction on AVX512_BF16 CPUs. The
@@ -62,7 +63,7 @@ struct ModelOptions {
   /// take the batch-1 glimpse's costliest layers at twice the multiply-adds per instruction
   /// (AVX512_BF16; emulated elsewhere). Training steps always run them in fp32, so this changes
   /// neither the training nor the checkpoints; the policy's logits move by bf16's rounding
-  /// (README, "Speed"). Not in the published code.
+  /// (docs/speed.md). Not in the published code.
   nn::Precision act_precision = nn::Precision::fp32;
 };
 
