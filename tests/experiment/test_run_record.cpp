@@ -120,8 +120,27 @@ TEST_CASE("a folder without run.json resumes with a warning, a malformed one is 
   for (const char* bad : {"{\"settings\": {\"lr\": 1,}}", "{\"a\": tru}", "{\"a\": \"x}",
                           "{\"a\": 1} {", "", "[1 2]"}) {
     std::ofstream(s.out / "run.json") << bad;
-    CHECK_THROWS_WITH(experiment::check_resume(s),
-                      Catch::Contains("run.json: not JSON") && Catch::Contains("delete it"));
+    CHECK_THROWS_WITH(
+        experiment::check_resume(s),
+        Catch::Contains("run.json: malformed JSON at byte") && Catch::Contains("delete it"));
   }
   fs::remove_all(s.out);
+}
+
+TEST_CASE("run.json's values are read by path as written, through parse_json") {
+  const std::string doc = "{\"a\": {\"b\": [1, \"x\\\"y\", 2.50]}, \"c\": true, \"e\": {}}";
+  const auto f = experiment::json::flatten(doc);
+  CHECK(f.at("") == doc);
+  CHECK(f.at("a") == "{\"b\": [1, \"x\\\"y\", 2.50]}");
+  CHECK(f.at("a/b") == "[1, \"x\\\"y\", 2.50]");
+  CHECK(f.at("a/b/0") == "1");
+  CHECK(f.at("a/b/1") == "\"x\\\"y\"");  // quotes and escapes kept
+  CHECK(f.at("a/b/2") == "2.50");        // as written, not as the double reads back
+  CHECK(f.at("c") == "true");
+  CHECK(f.at("e") == "{}");
+  CHECK(f.size() == 8);
+  // Nesting that would overflow a recursive reader's stack is refused (parse_json's limit).
+  CHECK_THROWS_WITH(
+      experiment::json::flatten(std::string(100000, '['), "deep.json"),
+      Catch::Contains("deep.json: malformed JSON") && Catch::Contains("nested deeper than"));
 }

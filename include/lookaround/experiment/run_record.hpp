@@ -4,7 +4,6 @@
 #pragma once
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,12 +15,14 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
 #include "lookaround/evaluation/results.hpp"
 #include "lookaround/experiment/build_info.hpp"
 #include "lookaround/experiment/settings.hpp"
+#include "lookaround/io/json.hpp"
 
 namespace lookaround::experiment {
 
@@ -47,86 +48,23 @@ inline std::string text(const std::string& s) {
   return evaluation::json_string(s);
 }
 
-/// Reads a JSON document into "a/b/0/c" paths -> each value's text as written (a string keeps
-/// its quotes and escapes, a list or object its brackets, so values compare as written; the
-/// document itself is under ""). Throws on anything not JSON.
-class FlatReader {
- public:
-  static std::map<std::string, std::string> read(const std::string& s) {
-    FlatReader r{s, 0, {}};
-    r.value("");
-    r.space();
-    if (r.i_ != s.size()) r.fail("text after the document");
-    return r.out_;
-  }
-
- private:
-  const std::string& s_;
-  std::size_t i_;
-  std::map<std::string, std::string> out_;
-
-  FlatReader(const std::string& s, std::size_t i, std::map<std::string, std::string> o)
-      : s_(s), i_(i), out_(std::move(o)) {}
-  [[noreturn]] void fail(const std::string& what) const {
-    throw std::runtime_error("not JSON (" + what + " at byte " + std::to_string(i_) + ")");
-  }
-  void space() {
-    while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
-  }
-  bool eat(char c) {
-    space();
-    if (i_ < s_.size() && s_[i_] == c) return ++i_, true;
-    return false;
-  }
-  std::string string_token() {  // with its quotes, escapes as written
-    const std::size_t from = i_++;
-    while (i_ < s_.size() && s_[i_] != '"') {
-      if (static_cast<unsigned char>(s_[i_]) < 0x20) fail("a control character in a string");
-      i_ += s_[i_] == '\\' ? 2 : 1;
-    }
-    if (i_ >= s_.size()) fail("an unterminated string");
-    return s_.substr(from, ++i_ - from);
-  }
-  void value(const std::string& path) {
-    space();
-    if (i_ >= s_.size()) fail("a missing value");
-    const char c = s_[i_];
-    if (c == '{' || c == '[') {
-      const std::size_t from = i_++;
-      const char close = c == '{' ? '}' : ']';
-      // A container is also kept whole, as written (a list setting compares as one value).
-      const auto whole = [&] { out_[path] = s_.substr(from, i_ - from); };
-      if (eat(close)) return whole();
-      for (int k = 0;; ++k) {
-        std::string key = std::to_string(k);
-        if (c == '{') {
-          space();
-          if (i_ >= s_.size() || s_[i_] != '"') fail("a missing key");
-          key = string_token();
-          key = key.substr(1, key.size() - 2);
-          if (!eat(':')) fail("a missing ':'");
-        }
-        value(path.empty() ? key : path + "/" + key);
-        if (eat(close)) return whole();
-        if (!eat(',')) fail("a missing ','");
-      }
-    }
-    if (c == '"') {
-      out_[path] = string_token();
-      return;
-    }
-    const std::size_t from = i_;
-    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) || s_[i_] == '-' ||
-                              s_[i_] == '+' || s_[i_] == '.'))
-      ++i_;
-    const std::string token = s_.substr(from, i_ - from);
-    char* end = nullptr;
-    if (token.empty() || (token != "true" && token != "false" && token != "null" &&
-                          (std::strtod(token.c_str(), &end), *end != '\0')))
-      fail("a bad value");
-    out_[path] = token;
-  }
-};
+/// A JSON document as "a/b/0/c" paths -> each value's text as written (a string keeps its
+/// quotes and escapes, a list or object its brackets, so values compare as written; the document
+/// itself is under ""). Parsed by parse_json (io/json.hpp), whose errors it throws.
+inline void flatten(const JsonValue& v, std::string_view text, const std::string& path,
+                    std::map<std::string, std::string>& out) {
+  out[path] = std::string(text.substr(v.begin, v.end - v.begin));
+  const auto at = [&](const std::string& key) { return path.empty() ? key : path + "/" + key; };
+  for (std::size_t k = 0; k < v.array.size(); ++k)
+    flatten(v.array[k], text, at(std::to_string(k)), out);
+  for (std::size_t k = 0; k < v.keys.size(); ++k) flatten(v.values[k], text, at(v.keys[k]), out);
+}
+inline std::map<std::string, std::string> flatten(std::string_view text,
+                                                  const std::string& what = "run.json") {
+  std::map<std::string, std::string> out;
+  flatten(parse_json(text, what), text, "", out);
+  return out;
+}
 }  // namespace json
 
 /// Every field of `s` as "path": value (JSON), with the program's data entries after them.
@@ -278,16 +216,16 @@ inline std::vector<SettingChange> merged_changes(std::vector<SettingChange> earl
   return earlier;
 }
 
-/// The run.json at `path` as flat paths (json::FlatReader); throws naming the file.
+/// The run.json at `path` as flat paths (json::flatten); throws naming the file.
 inline std::map<std::string, std::string> read_run_record(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + path.string());
   std::stringstream text;
   text << in.rdbuf();
   try {
-    return json::FlatReader::read(text.str());
+    return json::flatten(text.str(), path.string());
   } catch (const std::exception& e) {
-    throw std::runtime_error(path.string() + ": " + e.what() +
+    throw std::runtime_error(std::string(e.what()) +
                              "; delete it to resume without checking the settings");
   }
 }

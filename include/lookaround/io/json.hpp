@@ -27,6 +27,9 @@ struct JsonValue {
   std::vector<JsonValue> array;
   std::vector<std::string> keys;
   std::vector<JsonValue> values;
+  /// Where the value was written: bytes [begin, end) of the parsed text (so a reader can compare
+  /// values as written, as run.json's resume check does).
+  std::size_t begin = 0, end = 0;
 
   /// The member `key`, or nullptr (also when this is not an object).
   const JsonValue* find(const std::string& key) const {
@@ -68,6 +71,13 @@ class JsonParser {
   JsonValue value(int depth) {
     if (depth > max_depth) fail("nested deeper than " + std::to_string(max_depth));
     skip();
+    const std::size_t begin = p_;
+    JsonValue v = parse_value(depth);
+    v.begin = begin;
+    v.end = p_;
+    return v;
+  }
+  JsonValue parse_value(int depth) {
     if (p_ >= s_.size()) fail("unexpected end of text");
     JsonValue v;
     const char c = s_[p_];
