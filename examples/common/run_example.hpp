@@ -12,6 +12,7 @@
 #include <lookaround/data/native_format.hpp>
 #include <lookaround/evaluation/multi_run.hpp>
 #include <lookaround/experiment/experiment.hpp>
+#include <lookaround/experiment/recipes.hpp>
 #include <thread>
 #include "example_host.hpp"
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
@@ -40,11 +41,19 @@ struct ExampleData {
   std::function<Dataset<G>(bool)> transfer;
 };
 
-/// Sizes of a default and a --quick run.
-struct ExampleSizes {
-  std::size_t train, val, test;
-  int one_view_epochs, rnd_epochs, lookaround_epochs, batch;
-};
+/// --recipe's value in argv ("default" when absent). Read before the flags are declared, since
+/// the recipe gives every other flag its default; parsing checks it again.
+inline std::string recipe_flag(int argc, char** argv) {
+  std::string v = "default";
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    if (a == "--recipe" && k + 1 < argc)
+      v = argv[++k];
+    else if (a.rfind("--recipe=", 0) == 0)
+      v = a.substr(9);
+  }
+  return v;
+}
 
 /// Makes a run's data from its sizes (train, val, test), its seed and the parsed flags.
 template <ViewgridGeometry G>
@@ -61,10 +70,11 @@ inline int thread_count_flag(const std::string& text) {
 }
 
 /// `data_flags` (may be empty) declares the data's own flags, which make_data reads.
+/// `recipe` is the program's default (--recipe default); --recipe published runs
+/// experiment::published<G>() instead.
 template <ViewgridGeometry G>
 int run_example(int argc, char** argv, const std::string& name, const std::string& summary,
-                ExampleSizes full, ExampleSizes quick, ExperimentSettings defaults,
-                const MakeData<G>& make_data,
+                const experiment::Recipe& recipe, const MakeData<G>& make_data,
                 const std::function<void(adapters::ExperimentFlags&)>& data_flags = {},
                 ExampleHost* host = nullptr) {
   const std::string program = "lookaround_" + name;
@@ -74,6 +84,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   mpi::MpiCommunicator world;
 #endif
   CLI::App app(summary, program);
+  const experiment::Recipe chosen =
+      recipe_flag(argc, argv) == "published" ? experiment::published<G>() : recipe;
+  const experiment::RunSizes full = chosen.full, quick = chosen.quick;
+  ExperimentSettings defaults = chosen.settings;
   // The quick run: few epochs, a small batch, two pictures, the transfer tasks' smoke sizes.
   ExperimentSettings quick_defaults = defaults;
   defaults.name = quick_defaults.name = name;
@@ -96,6 +110,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   flags.option("train", "", "training viewgrids (procedural data)" + both(full.train, quick.train));
   flags.option("test", "", "test viewgrids" + both(full.test, quick.test));
   flags.option("threads", "2", "worker threads, 1 to 256 (0: every core of this machine)");
+  flags.option("recipe", "default",
+               "default (this program's recipe: " + recipe.name +
+                   ", docs/recipe.md) or published (the paper's and its code's: lr 1e-4, the "
+                   "final error as reward, entropy bonus 1e-4, the full reward bonus, no priors)");
   if (data_flags) data_flags(flags);
   try {
     app.parse(argc, argv);
@@ -105,7 +123,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   }
   try {
     using adapters::flag_values::integer;
-    const ExampleSizes z = flags.quick() ? quick : full;
+    if (flags.value("recipe") != "default" && flags.value("recipe") != "published")
+      throw std::invalid_argument("--recipe must be default or published, got '" +
+                                  flags.value("recipe") + "'");
+    const experiment::RunSizes z = flags.quick() ? quick : full;
     const auto sized = [&](const std::string& flag, std::size_t fallback) {
       return flags.given(flag) ? static_cast<std::size_t>(integer(flag, flags.value(flag)))
                                : fallback;
@@ -131,7 +152,8 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
                       {"val", std::to_string(z.val)},
                       {"test", std::to_string(test)}};
     for (const std::string& f : flags.own_flags())
-      if (f != "data" && f != "train" && f != "test" && f != "threads")
+      // --recipe is not data: the settings it chose are recorded (and compared) one by one.
+      if (f != "data" && f != "train" && f != "test" && f != "threads" && f != "recipe")
         s.program.data.emplace_back(
             f, flags.value(f).empty() ? "null" : evaluation::json_string(flags.value(f)));
     // One run of the experiment: its data (procedural data follow the seed), stages, tables.

@@ -7,43 +7,14 @@
 namespace lookaround::examples {
 
 int modelnet_program(int argc, char** argv, ExampleHost* host) {
-  // 32 epochs of rnd-actions and of lookaround, in bf16 (docs/recipe.md): on objects the policy's
-  // lead over the heuristics grows with training (8 epochs: 0 to 6.6 %, 60: 8.8 to 13.1 %), and
-  // bf16 DECODE pays for 32 within 30 minutes. rnd-actions trains as long, since the heuristics run
-  // on its model.
-  const ExampleSizes full{1024, 64, 96, 10, 32, 32, 32};
-  const ExampleSizes quick{64, 16, 6, 1, 1, 1, 16};
-  ExperimentSettings defaults;
-  defaults.model.precision = nn::Precision::bf16;
-  // The revisit prior (docs/experiments/revisit-prior.md): without it the policies of seeds 2 and 3
-  // spent 6-9 % of glimpses 2-4 on views they had just seen; with 4, lookaround's three-seed
-  // mean went 21.01 -> 20.88, 4.8 -> 5.4 % below the best heuristic.
-  defaults.model.revisit_prior = 4;
-  // A third of the published reward bonus (0.0255: both sidekicks 0.7 above lookaround at 40
-  // epochs, seed 1), halved every 16 epochs, and the published t_sup = T - 1 dropping by one
-  // every 5 (docs/experiments/sidekick-schedules.md, three seeds each): halved
-  // every 4 / 8 / 16 / 32 epochs the reward sidekick ended at 21.04 / 20.98 / 20.76 / 20.82
-  // against lookaround's 20.88; t_sup = 2 lost 3 of 9 transfer columns, t_sup = 3 none.
-  defaults.reward_sidekick.scale = 0.0085;
-  defaults.reward_sidekick.decay_every = 16;
-  defaults.demo_start = -1;  // T - 1, which follows --glimpses
-  defaults.demo_drop_every = 5;
-  // The paper's reward sidekick on ModelNet keeps 6 views and suppresses a radius of 2 (SUN360:
-  // 4 and 1, the defaults).
-  defaults.reward_sidekick.keep = 6;
-  defaults.reward_sidekick.neighbourhood = 2;
-  // Objects keep the published phase-2 rates (scenes: 3e-4 and 3e-3). Measured (seed 1, whole
-  // runs): at scenes' rates rnd-actions went 23.92 -> 23.65 but lookaround 22.32 -> 22.81, 3.6 %
-  // below rnd-actions instead of 6.7 %; objects have no pole row for random motion to learn.
-  defaults.train.lr = 1e-4;
-  defaults.train.policy_lr = 1e-3;
+  // The recipe and its reasons: experiment::objects() (experiment/recipes.hpp).
   return run_example<modelnet>(
       argc, argv, "modelnet",
       "Trains one-view, rnd-actions, lookaround and lookaround+spl on procedural objects of\n"
       "the training categories, evaluates every baseline on objects of held-out categories\n"
       "from every start view (the paper's ModelNet protocol), then the transfer tasks.\n"
       "Without --data it uses procedural objects.",
-      full, quick, defaults,
+      experiment::objects(),
       [](std::size_t train, std::size_t val, std::size_t test, std::uint64_t seed,
          const adapters::ExperimentFlags& flags) {
         ObjectDatasetOptions seen;

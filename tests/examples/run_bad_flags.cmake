@@ -22,6 +22,7 @@ set(cases
     "--advantage|best|--advantage must be critic, average, gae or monte-carlo, got 'best'"
     "--gae-lambda|0.5|--gae-lambda needs --advantage gae"
     "--seeds|0|--seeds must lie in 1 to 100, got 0"
+    "--recipe|paper|--recipe must be default or published, got 'paper'"
     "--no-such-flag|1|no-such-flag")
 # Each program's own data flags: the scenes' sun glow, the objects' transfer test set; neither
 # program takes the other's.

@@ -55,3 +55,30 @@ execute_process(COMMAND ${PROGRAM} ${flags} --resume RESULT_VARIABLE rc ERROR_VA
 if(NOT rc EQUAL 0 OR NOT err MATCHES "warning: .* has no run\\.json" OR NOT EXISTS ${OUT}/run.json)
   message(FATAL_ERROR "a folder without run.json did not resume with a warning (${rc}):\n${err}")
 endif()
+
+# --recipe published: the paper's recipe in one flag (run.json holds its settings), and a
+# folder made with it refuses to resume under the default recipe.
+set(pub ${OUT}_published)
+file(REMOVE_RECURSE ${pub})
+string(REPLACE "${OUT}" "${pub}" pub_flags "${flags}")
+execute_process(COMMAND ${PROGRAM} ${pub_flags} --recipe published RESULT_VARIABLE rc
+                ERROR_VARIABLE err OUTPUT_QUIET)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "--recipe published failed (${rc}):\n${err}")
+endif()
+file(READ ${pub}/run.json run)
+string(JSON lr GET "${run}" settings train.lr)
+string(JSON entropy GET "${run}" settings train.loss.entropy_coeff)
+string(JSON pole GET "${run}" settings model.pole_prior)
+string(JSON starts GET "${run}" settings train.val_starts)
+string(JSON forget TYPE "${run}" settings train.memory_forget_bias)
+if(NOT lr EQUAL 0.0001 OR NOT entropy EQUAL 0.0001 OR NOT pole EQUAL 0 OR NOT starts EQUAL 1
+   OR NOT forget STREQUAL "NULL")
+  message(FATAL_ERROR "--recipe published did not run the published recipe:\n${run}")
+endif()
+execute_process(COMMAND ${PROGRAM} ${pub_flags} --resume RESULT_VARIABLE rc ERROR_VARIABLE err
+                OUTPUT_QUIET)
+if(rc EQUAL 0 OR NOT err MATCHES "train\\.lr = 0\\.0001, this run has train\\.lr = 0\\.0003")
+  message(FATAL_ERROR "a published-recipe folder resumed under the default recipe (${rc}):\n${err}")
+endif()
+file(REMOVE_RECURSE ${pub})
