@@ -32,6 +32,17 @@ assert commit != 'unknown' and not commit.endswith('-dirty'), f'run built from {
 date = subprocess.run(['git', '-C', str(root), 'log', '-1', '--format=%cs', commit],
                       capture_output=True, text=True, check=True).stdout.strip()
 stamp = f'{commit[:7]} ({date})'
+# Every flag at its default but possibly --threads (results do not depend on the thread count).
+record = json.loads((run / 'run.json').read_text())
+args = record['command'].split()[1:]
+i = 0; other = []
+while i < len(args):
+    if args[i] in ('--threads', '--out'): i += 2; continue
+    other.append(args[i]); i += 1
+assert not other, f'the run was made with flags other than --threads and --out: {other}'
+threads_flag = f" --threads {record['threads']}" if '--threads' in args else ''
+flags_note = ('otherwise default flags; results do not depend on the thread count'
+              if threads_flag else 'default flags')
 
 def block(text, key, body):
     a, b = f'<!-- PENDING:{key} -->', f'<!-- /PENDING:{key} -->'
@@ -41,7 +52,7 @@ def block(text, key, body):
 name = {'sun360': 'scenes', 'modelnet': 'objects'}[ds]
 res = (root / 'docs/results.md').read_text()
 res = block(res, f'{ds}-results',
-            f"`lookaround_{ds} --out runs/{ds}` (default flags), as the run printed it (errors ×1000; "
+            f"`lookaround_{ds}{threads_flag}` ({flags_note}), as the run printed it (errors ×1000; "
             "`results.json` holds the same to six digits):\n\n" + '\n'.join(table))
 res = block(res, f'{ds}-transfer', f"`transfer.md` of the same run:\n\n{transfer}")
 
