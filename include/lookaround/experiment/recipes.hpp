@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 
 #include "lookaround/experiment/settings.hpp"
 #include "lookaround/geometry/geometry.hpp"
@@ -47,10 +48,20 @@ inline RunSizes quick_sizes(std::size_t test) {
           .batch = 16};
 }
 
+/// A recipe named `name` at ExperimentSettings' defaults, training `epochs` a learned stage and
+/// testing on `test` viewgrids (`quick_test` under --quick).
+inline Recipe recipe(std::string name, std::size_t test, int epochs, std::size_t quick_test) {
+  Recipe r;
+  r.name = std::move(name);
+  r.full = example_sizes(test, epochs);
+  r.quick = quick_sizes(quick_test);
+  return r;
+}
+
 /// True for the paper's ModelNet grid (6 x 10), whose published reward sidekick differs.
 template <ViewgridGeometry G>
-constexpr bool objects_grid =
-    G::elevations == modelnet::elevations&& G::azimuths == modelnet::azimuths;
+constexpr bool objects_grid = (G::elevations == modelnet::elevations) &&
+                              (G::azimuths == modelnet::azimuths);
 
 /// The published recipe (the paper and its code, srama2512/sidekicks): phase 2 at lr 1e-4 for
 /// every module, the final error as the reward, one seeded validation start, the LSTM as phase 1
@@ -59,17 +70,11 @@ constexpr bool objects_grid =
 /// of the same dataset, so `--recipe published` differs from the default in the recipe alone.
 template <ViewgridGeometry G>
 Recipe published() {
-  Recipe r;
-  r.name = "published";
+  Recipe r = objects_grid<G> ? recipe("published", 96, 32, 6) : recipe("published", 128, 16, 8);
   r.settings.train = training::TrainOptions{};
   if constexpr (objects_grid<G>) {
     r.settings.reward_sidekick.keep = 6;
     r.settings.reward_sidekick.neighbourhood = 2;
-    r.full = example_sizes(96, 32);
-    r.quick = quick_sizes(6);
-  } else {
-    r.full = example_sizes(128, 16);
-    r.quick = quick_sizes(8);
   }
   return r;
 }
@@ -77,14 +82,11 @@ Recipe published() {
 /// What lookaround_sun360 trains with (docs/recipe.md): ExperimentSettings' phase 2
 /// (ExperimentSettings::paper_phase2, each departure explained there) and these.
 inline Recipe scenes() {
-  Recipe r;
-  r.name = "scenes";
   // 16 epochs of rnd-actions and of lookaround (docs/experiments/scenes-16-epochs.md). Alone they
   // did not widen lookaround's lead over the best heuristic (three seeds: 9.2 % at 12 epochs,
   // 8.9 % at 16); with the entropy bonus below it is 10.8 %. rnd-actions trains as long as
   // lookaround, since the heuristics run on its model.
-  r.full = example_sizes(128, 16);
-  r.quick = quick_sizes(8);
+  Recipe r = recipe("scenes", 128, 16, 8);
   ExperimentSettings& s = r.settings;
   // The pole prior (docs/experiments/pole-prior.md): without it the policy spent 55-77 % of
   // glimpses 2-4 on the plain pole rows, with it 24-48 %, and every learned method's error fell
@@ -103,14 +105,11 @@ inline Recipe scenes() {
 
 /// What lookaround_modelnet trains with (docs/recipe.md): ExperimentSettings' phase 2 and these.
 inline Recipe objects() {
-  Recipe r;
-  r.name = "objects";
   // 32 epochs of rnd-actions and of lookaround, in bf16 (docs/recipe.md): on objects the policy's
   // lead over the heuristics grows with training (8 epochs: 0 to 6.6 %, 60: 8.8 to 13.1 %), and
   // bf16 DECODE pays for 32 within 30 minutes. rnd-actions trains as long, since the heuristics
   // run on its model. 96 test objects; the transfer columns test on more (the example's flags).
-  r.full = example_sizes(96, 32);
-  r.quick = quick_sizes(6);
+  Recipe r = recipe("objects", 96, 32, 6);
   ExperimentSettings& s = r.settings;
   s.model.precision = nn::Precision::bf16;
   // The revisit prior (docs/experiments/revisit-prior.md): without it the policies of seeds 2
