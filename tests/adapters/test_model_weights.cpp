@@ -9,6 +9,7 @@
 #include <lookaround/agent/agent.hpp>
 #include <lookaround/nn/categorical.hpp>
 #include <support/fixture.hpp>
+#include <support/safetensors_rewrite.hpp>
 
 using namespace lookaround;
 using namespace lookaround::adapters;
@@ -19,24 +20,10 @@ using MwSmall = Geometry<2, 4, 8, 8, 3>;  // tools/fixtures/published_weights.py
 using MwModel = model::LookAroundModel<MwSmall, paper_actions, float>;
 const std::string mw_dir = std::string(LOOKAROUND_FIXTURES_DIR) + "/weights/";
 
-// Rewrites a parsed file: `edit` may rename (return the new name), drop (return "") or change
-// the values and shape of each tensor; metadata replaced by `meta`.
 template <class F>
 std::vector<std::byte> mw_rewrite(const SafetensorsView& v, F edit,
                                   const std::map<std::string, std::string>& meta) {
-  std::vector<std::vector<float>> values;
-  std::vector<SafetensorsOut> out;
-  values.reserve(v.tensors.size());
-  for (const auto& t : v.tensors) {
-    std::vector<float> x(t.elements);
-    safetensors_to_float(t, x.data());
-    std::vector<std::uint64_t> shape = t.shape;
-    const std::string name = edit(t.name, x, shape);
-    if (name.empty()) continue;
-    values.push_back(std::move(x));
-    out.push_back({name, shape, values.back().data(), t.dtype == "I64" ? "I64" : "F32"});
-  }
-  return safetensors_bytes(out, meta);
+  return testing::rewrite_safetensors(v, edit, meta);
 }
 
 // Runs the recorded episode; compares with the fixture's outputs under `tag`.

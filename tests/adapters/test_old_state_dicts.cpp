@@ -7,6 +7,7 @@
 #include <lookaround/adapters/model_weights.hpp>
 #include <lookaround/agent/agent.hpp>
 #include <support/fixture.hpp>
+#include <support/safetensors_rewrite.hpp>
 
 using namespace lookaround;
 using namespace lookaround::adapters;
@@ -21,17 +22,12 @@ const std::string old_dir = std::string(LOOKAROUND_FIXTURES_DIR) + "/weights/";
 template <class Keep, class Rename>
 std::vector<std::byte> old_rewrite(Keep keep, Rename rename) {
   const SafetensorsFile file(old_dir + "published_small.safetensors");
-  std::vector<std::vector<float>> values;
-  std::vector<SafetensorsOut> out;
-  values.reserve(file.view().tensors.size());
-  for (const auto& t : file.view().tensors) {
-    if (!keep(t.name)) continue;
-    values.emplace_back(t.elements);
-    safetensors_to_float(t, values.back().data());
-    out.push_back(
-        {rename(t.name), t.shape, values.back().data(), t.dtype == "I64" ? "I64" : "F32"});
-  }
-  return safetensors_bytes(out, {{"normalize_decoder_input", "true"}});
+  return testing::rewrite_safetensors(
+      file.view(),
+      [&](const std::string& name, std::vector<float>&, std::vector<std::uint64_t>&) {
+        return keep(name) ? std::string(rename(name)) : std::string();
+      },
+      {{"normalize_decoder_input", "true"}});
 }
 
 OldModel old_reference() {
