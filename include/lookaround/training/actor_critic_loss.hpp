@@ -4,6 +4,7 @@
 // code unless an option says not.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <span>
 #include <stdexcept>
@@ -57,6 +58,13 @@ struct LossStats {
   double entropy_bonus = 0;         ///< entropy_coeff times that, subtracted in the loss
   std::vector<double> reward_sums;  ///< per transition: its rewards summed over the batch
   double total() const { return reconstruction + policy + critic + imitation - entropy_bonus; }
+
+  /// The scalar terms, in one order: what a piece of a step sends to the others and averages
+  /// (training/piece_steps.hpp), so a new term is added here once.
+  static constexpr std::array terms{&LossStats::reconstruction, &LossStats::final_error,
+                                    &LossStats::policy,         &LossStats::critic,
+                                    &LossStats::imitation,      &LossStats::entropy,
+                                    &LossStats::entropy_bonus};
 };
 
 /// The rewards of the T - 1 transitions, each (batch, 1): errors holds the T per-glimpse errors,

@@ -25,79 +25,10 @@
 #include "lookaround/training/piece_steps.hpp"
 #include "lookaround/training/progress.hpp"
 #include "lookaround/training/reward_baseline.hpp"
+#include "lookaround/training/train_options.hpp"
 #include "lookaround/training/trainer_hooks.hpp"
 
 namespace lookaround::training {
-
-/// Everything a training run is made with: T, batch, epochs, rates, loss, validation.
-struct TrainOptions {
-  int episode_length = 4;  ///< T glimpses (1 = one-view pretraining)
-  int batch_size = 32;
-  int epochs = 10;
-  double lr = 1e-4;
-  double policy_lr = 0.0;  ///< learning rate of ACT and the critic; 0 = lr
-  double weight_decay = 1e-6;
-  double max_grad_norm = 10.0;
-  bool freeze_sense_fuse = true;  ///< phase 2 freezes SENSE and FUSE (ignored when T = 1)
-  LossOptions loss;
-  std::uint64_t seed = 1;
-  /// 0: each step runs its whole batch in one pass (one process only). k >= 1: each step cuts
-  /// its batch into k equal pieces (the unit a Communicator spreads over processes), each run
-  /// with its own random stream and its own BatchNorm batch statistics; their gradients are
-  /// averaged in piece order. Results then depend on k, never on the number of processes.
-  int micro_batches = 0;
-  std::size_t max_val_items = 0;  ///< validate on at most this many viewgrids (0 = all)
-  /// Validation episodes per viewgrid: 1 = one seeded start each, k > 1 = k seeded starts, 0 =
-  /// every allowed start view (the evaluator's protocol at N*M times the cost). With one start,
-  /// 64 scenes' mean moved by ~0.3 x1000 between two equally good policies (measured): as much
-  /// as the gaps the best epoch is chosen on.
-  int val_starts = 1;
-  /// Phase 2 curriculum: the first this many epochs move at random (DECODE and the LSTM learn to
-  /// use several glimpses, the critic its values) before the learned policy takes over; without
-  /// it the policy can settle on motions that only look better to an untrained decoder.
-  int random_warmup_epochs = 0;
-  /// A fresh phase 2 (T > 1, no epochs done) first re-draws the LSTM's recurrent weights and
-  /// forget gate with this forget-gate bias (empty: keeps them, as published). One-view
-  /// pretraining gives them no gradient and weight decay takes them to zero, so every unit
-  /// starts phase 2 keeping half its cell per glimpse and the first glimpses fade.
-  std::optional<double> memory_forget_bias;
-  /// Elevations episodes may start at (empty: any view); azimuths are always uniform.
-  std::vector<int> start_elevations;
-  bool greedy_validation = false;
-  std::filesystem::path run_dir;  ///< where metrics.csv and checkpoints go (empty: nowhere)
-  std::string label = "train";    ///< names the files: `<label>.csv`, `<label>_best.ckpt`, ...
-  bool progress = true;
-};
-
-/// Throws unless options.micro_batches is 0 or cuts the batch into equal pieces of at least 2.
-inline void check_micro_batches(const TrainOptions& o) {
-  if (o.micro_batches < 0 || (o.micro_batches > 0 && (o.batch_size % o.micro_batches != 0 ||
-                                                      o.batch_size / o.micro_batches < 2)))
-    throw std::invalid_argument("micro_batches (" + std::to_string(o.micro_batches) +
-                                ") must divide batch_size (" + std::to_string(o.batch_size) +
-                                ") into pieces of at least 2 (BatchNorm)");
-}
-
-/// Throws std::invalid_argument naming the first option of `o` outside its range for
-/// geometry G: the one place TrainOptions are checked (the Trainer, the Experiment and the
-/// example programs' flags all call it, so a bad value stops a run before any work).
-template <ViewgridGeometry G>
-void check_options(const TrainOptions& o) {
-  const auto fail = [](const std::string& what) {
-    throw std::invalid_argument("Trainer: " + what);
-  };
-  if (o.episode_length < 1) fail("episode_length must be >= 1");
-  if (o.batch_size < 2) fail("batch_size must be >= 2 (BatchNorm)");
-  check_micro_batches(o);
-  // More seeded passes than a viewgrid has views repeats starts for nothing.
-  if (o.val_starts < 0 || o.val_starts > G::views)
-    fail("val_starts must lie in 0 (every start view) to " + std::to_string(G::views) +
-         " (the views of a viewgrid), got " + std::to_string(o.val_starts));
-  for (int e : o.start_elevations)
-    if (e < 0 || e >= G::elevations)
-      fail("start elevation " + std::to_string(e) + " outside 0.." +
-           std::to_string(G::elevations - 1));
-}
 
 /// One epoch's training and validation figures.
 struct EpochRecord {
@@ -203,52 +134,76 @@ class Trainer {
     if (comm_->size() > 1) comm_->barrier();
   }
 
-  /// One optimisation step on the given training items; returns the loss terms.
+  /// One optimisation step on the given training items; returns the loss terms. The whole batch
+  /// is one piece (micro_batches 0) or micro_batches pieces spread over the communicator; both
+  /// run backward_piece and apply().
   LossStats iteration(const DatasetSplit<G>& split, const std::vector<std::size_t>& items,
                       int epoch) {
-    if (o_.micro_batches > 0) return pieces_.iteration(*this, split, items, epoch);
-    batch_ = preprocess<S>(split.viewgrids.select(items), mean_);
-    Env env(batch_);
-    reset(env, rng_);
     rollout::RolloutOptions ro;
     ro.glimpses = o_.episode_length;
     ro.learn_policy = o_.episode_length > 1 && Explore::learned;
     ro.random_motion = epoch < o_.random_warmup_epochs;
     ro.epoch = epoch;
     ro.eager_reconstruction_weight = o_.loss.lambda_rec;
-    adam_->zero_grad();  // before the run: its eager DECODE backward accumulates
-    episode_.run(model_, env, explore_, rng_, ro, reward_, imitate_, items);
-    const LossStats s = backpropagate(model_, episode_, o_.loss, baseline_values());
-    count_rewards(s.reward_sums, items.size());
-    if (!std::isfinite(s.total()))
-      throw std::runtime_error("Trainer: the loss became " + std::to_string(s.total()) +
-                               " at iteration " + std::to_string(iterations_ + 1));
-    optim::clip_grad_norm(model_.parameters(), o_.max_grad_norm);
-    adam_->step();
-    return s;
+    const std::vector<double> baseline = baseline_values();
+    const auto piece = [&](const std::vector<std::size_t>& its, Rng& rng) {
+      return backward_piece(split, its, rng, ro, baseline);
+    };
+    if (o_.micro_batches == 0) return apply(piece(items, rng_), items.size());
+    // One replicated draw per step seeds every piece's stream: piece c draws the same numbers
+    // on whichever process computes it.
+    const std::uint64_t step_seed = rng_();
+    const auto transitions = static_cast<std::size_t>(std::max(o_.episode_length - 1, 0));
+    return apply(pieces_.combine(*comm_, model_.parameters(), model_.buffers(),
+                                 static_cast<std::size_t>(o_.micro_batches), items, step_seed,
+                                 transitions, piece),
+                 items.size());
   }
 
   /// Mean final error (with seen views pasted in) over the split, from seeded start views (or
-  /// every allowed one, options.val_starts = 0), with the model in evaluation mode.
+  /// every allowed one, options.val_starts = 0), with the model in evaluation mode. With
+  /// micro_batches, each batch of episodes is a piece with its own stream (any process count
+  /// gives the same figure); without, one stream runs through the batches.
   double validate(const DatasetSplit<G>& split) {
-    if (o_.micro_batches > 0) return pieces_.validate(*this, split);
     model_.set_training(false);
-    Rng vrng(o_.seed ^ 0x76616c6964ULL);
     Explore eval = explore_;
     if constexpr (requires { eval.greedy; }) eval.greedy = o_.greedy_validation;
     const std::size_t n =
         o_.max_val_items ? std::min(o_.max_val_items, split.size()) : split.size();
     std::vector<std::optional<GridPosition>> passes = validation_passes();
     const std::size_t npasses = passes.size();
-    const rollout::RolloutOptions ro = validation_rollout();
+    // Seen views pasted in; only the final error is read, so DECODE, most of an episode's cost,
+    // runs once, not T times; nothing backward.
+    rollout::RolloutOptions ro;
+    ro.glimpses = o_.episode_length;
+    ro.memorize = true;
+    ro.decode = rollout::Decode::last_step;
+    ro.keep_caches = false;
+    const std::uint64_t seed = o_.seed ^ 0x76616c6964ULL;
+    const auto work = rollout::EpisodeWork<G>::passes(n, std::move(passes));
+    const auto bs = static_cast<std::size_t>(o_.batch_size);
     double sum = 0;
-    rollout::for_each_environment<A, S>(
-        rollout::EpisodeWork<G>::passes(n, std::move(passes)), split.viewgrids, mean_,
-        static_cast<std::size_t>(o_.batch_size), [&](const rollout::WorkBatch& b, Env& env) {
-          if (b.drawn()) reset(env, vrng);
-          episode_.run(model_, env, eval, vrng, ro);
-          sum += static_cast<double>(episode_.errors.back().sum());
-        });
+    if (o_.micro_batches > 0) {
+      sum =
+          pieces_.validation_sum(*comm_, work, bs, seed, [&](const rollout::WorkBatch& b, Rng& r) {
+            const auto batch = preprocess<S>(split.viewgrids.select(b.items), mean_);
+            Env env(batch);
+            if (b.drawn())
+              reset(env, r);
+            else
+              env.reset(b.starts);
+            episode_.run(model_, env, eval, r, ro);
+            return static_cast<double>(episode_.errors.back().sum());
+          });
+    } else {
+      Rng vrng(seed);
+      rollout::for_each_environment<A, S>(
+          work, split.viewgrids, mean_, bs, [&](const rollout::WorkBatch& b, Env& env) {
+            if (b.drawn()) reset(env, vrng);
+            episode_.run(model_, env, eval, vrng, ro);
+            sum += static_cast<double>(episode_.errors.back().sum());
+          });
+    }
     model_.set_training(true);
     return n ? sum / static_cast<double>(n * npasses) : 0.0;
   }
@@ -331,19 +286,28 @@ class Trainer {
     if (best) model::save_checkpoint(best_checkpoint(), ck);
   }
 
-  friend class PieceSteps<Trainer>;
-  using Scalar = S;
-  using Geometry = G;
-  static constexpr bool exploration_learned = Explore::learned;
-  // Validation's episodes (here and in PieceSteps): seen views pasted in; only the final error
-  // is read, so DECODE, most of an episode's cost, runs once, not T times; nothing backward.
-  rollout::RolloutOptions validation_rollout() const {
-    rollout::RolloutOptions ro;
-    ro.glimpses = o_.episode_length;
-    ro.memorize = true;
-    ro.decode = rollout::Decode::last_step;
-    ro.keep_caches = false;
-    return ro;
+  // The step on one piece of a batch (the whole batch, or a micro-batch): gradients zeroed
+  // before the run (its eager DECODE backward accumulates), episodes, backward of the loss.
+  LossStats backward_piece(const DatasetSplit<G>& split, const std::vector<std::size_t>& items,
+                           Rng& rng, const rollout::RolloutOptions& ro,
+                           const std::vector<double>& baseline) {
+    batch_ = preprocess<S>(split.viewgrids.select(items), mean_);
+    Env env(batch_);
+    reset(env, rng);
+    adam_->zero_grad();
+    episode_.run(model_, env, explore_, rng, ro, reward_, imitate_, items);
+    return backpropagate(model_, episode_, o_.loss, baseline);
+  }
+  // The one place a step changes the model: the baseline counts the step's rewards, a
+  // non-finite loss stops the run, then clipping and Adam.
+  LossStats apply(LossStats s, std::size_t episodes) {
+    count_rewards(s.reward_sums, episodes);
+    if (!std::isfinite(s.total()))
+      throw std::runtime_error("Trainer: the loss became " + std::to_string(s.total()) +
+                               " at iteration " + std::to_string(iterations_ + 1));
+    optim::clip_grad_norm(model_.parameters(), o_.max_grad_norm);
+    adam_->step();
+    return s;
   }
 
   // Every allowed start view, or val_starts passes of seeded ones (nullopt: draw them).
@@ -370,7 +334,7 @@ class Trainer {
   Model& model_;
   TrainOptions o_;
   Communicator* comm_ = &local_communicator();
-  PieceSteps<Trainer> pieces_;
+  PieceSteps<S> pieces_;
   Explore explore_;
   Reward reward_;
   Imitate imitate_;
@@ -385,5 +349,16 @@ class Trainer {
   double best_val_ = std::numeric_limits<double>::infinity();
   RewardBaseline baseline_;
 };
+
+// Trainer t(model, options[, explore[, reward, imitate]]) deduces geometry, actions, scalar and
+// hooks from its arguments.
+template <ViewgridGeometry G, ActionSpaceType A, class S>
+Trainer(model::LookAroundModel<G, A, S>&, TrainOptions) -> Trainer<G, A, S>;
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Explore>
+Trainer(model::LookAroundModel<G, A, S>&, TrainOptions, Explore) -> Trainer<G, A, S, Explore>;
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Explore, class Reward,
+          class Imitate>
+Trainer(model::LookAroundModel<G, A, S>&, TrainOptions, Explore, Reward, Imitate)
+    -> Trainer<G, A, S, Explore, Reward, Imitate>;
 
 }  // namespace lookaround::training
