@@ -1,11 +1,13 @@
 // The experiment type: its stage records round-trip and reject garbage, and a tiny run on a tiny
 // geometry writes its run folder and, resumed, loads every stage instead of training it and gives
 // the same table.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <lookaround/experiment/experiment.hpp>
+#include <lookaround/io/json.hpp>
 #include <sstream>
 
 using namespace lookaround;
@@ -194,5 +196,30 @@ TEST_CASE("a run loads another run's one-view stage instead of training its own"
   CHECK_FALSE(std::filesystem::exists(dir / "T4" / "one_view.done"));
   CHECK(second.seconds().at("one-view") == 0);
   CHECK(r.at("one-view").average == first.at("one-view").average);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the transfer table lists every row of the evaluation, from the one method table") {
+  const auto dir = fresh_dir("lookaround_tiny_transfer");
+  Dataset<XG> data = tiny_data();
+  data.test = tiny_split(2, 5);
+  auto s = tiny_settings("tiny", dir);
+  s.rnd_rewards = true;
+  s.asymmetric_critic = true;
+  s.transfer = experiment::TransferSettings::quick();
+  s.transfer.head_items = 8;
+  s.transfer.supervised_batch = 4;
+  experiment::Experiment<XG> ex(s);
+  const auto r = ex.run(data, data.test.viewgrids);
+  REQUIRE(ex.methods().size() == r.names().size());
+  const auto json = parse_json(slurp(dir / "transfer.json"), "transfer.json");
+  std::vector<std::string> rows;
+  for (const auto& m : json.find("methods")->array) rows.push_back(m.find("name")->string);
+  // The evaluation's rows in its order, the supervised policies before the first learned row
+  // (Table 1's order), then the pose floor: no evaluated method is left out.
+  std::vector<std::string> want = r.names();
+  want.insert(std::find(want.begin(), want.end(), "lookaround"), "supervised");
+  want.push_back("true viewgrid (pose floor)");
+  CHECK(rows == want);
   std::filesystem::remove_all(dir);
 }

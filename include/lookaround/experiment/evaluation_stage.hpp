@@ -20,7 +20,6 @@
 #include "lookaround/experiment/methods.hpp"
 #include "lookaround/experiment/run_record.hpp"
 #include "lookaround/policies/learned_policy.hpp"
-#include "lookaround/policies/random_policy.hpp"
 
 namespace lookaround::experiment {
 
@@ -64,17 +63,19 @@ void write_episode_pictures(Ex& ex, const ViewgridBatch<G, std::uint8_t>& test,
   const auto items =
       evaluation::nearest_median(final_errors, static_cast<std::size_t>(s.episode_pictures));
   const std::vector<GridPosition> starts(items.size(), centre);
-  std::string best;
-  for_each_heuristic<G>(mean, [&](const std::string& name, auto) {
-    if (r.contains(name) && (best.empty() || r.at(name).average < r.at(best).average)) best = name;
-  });
+  const typename Ex::Row* rival_row = nullptr;  // the heuristic of lowest average error
+  for (const auto& m : ex.methods())
+    if (m.kind == MethodKind::heuristic && r.contains(m.name) &&
+        (!rival_row || r.at(m.name).average < r.at(rival_row->name).average))
+      rival_row = &m;
+  const std::string best = rival_row ? rival_row->name : std::string();
   const auto records =
       evaluation::record_episodes(ex.lookaround(), test, items, starts, mean, learned, eo);
   std::vector<evaluation::EpisodeRecord<G>> rival;
-  for_each_heuristic<G>(mean, [&](const std::string& name, auto policy) {
-    if (name == best)
-      rival = evaluation::record_episodes(ex.baseline(name), test, items, starts, mean, policy, eo);
-  });
+  if (rival_row)
+    rival = with_policy(*rival_row, [&](auto& policy) {
+      return evaluation::record_episodes(*rival_row->model, test, items, starts, mean, policy, eo);
+    });
   const std::string rule =
       "test viewgrids explored from the centre start view (elevation " +
       std::to_string(centre.elevation) + ", azimuth " + std::to_string(centre.azimuth) +
@@ -133,28 +134,15 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
     });
     if (s.train.progress) std::fprintf(stderr, "evaluated %-14s in %.0f s\n", name.c_str(), sec);
   };
-  run("one-view", [&] {
-    return evaluation::evaluate_errors(ex.one_view(), test, mean, policies::RandomPolicy{}, one);
-  });
-  run("rnd-actions", [&] {
-    return evaluation::evaluate_errors(ex.rnd_actions(), test, mean, policies::RandomPolicy{}, eo);
-  });
-  for_each_heuristic<G>(mean, [&](const std::string& name, auto policy) {
-    run(name,
-        [&] { return evaluation::evaluate_errors(ex.baseline(name), test, mean, policy, eo); });
-  });
-  policies::LearnedPolicy learned;
+  for (const auto& m : ex.methods())  // asymm-ac's critic is not run: the path is lookaround's
+    run(m.name, [&] {
+      return with_policy(m, [&](auto& policy) {
+        return evaluation::evaluate_errors(*m.model, test, mean, policy,
+                                           m.glimpses == 1 ? one : eo);
+      });
+    });
+  policies::LearnedPolicy learned;  // the pictures' lookaround episodes
   learned.greedy = s.greedy;
-  run("lookaround",
-      [&] { return evaluation::evaluate_errors(ex.lookaround(), test, mean, learned, eo); });
-  if (auto* m = ex.spl_reward_model())
-    run(spl_reward, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
-  if (auto* m = ex.spl_demo_model())
-    run(spl_demo, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
-  if (auto* m = ex.asymmetric_model())  // its critic is not run: the same path as lookaround's
-    run(asymm_ac, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
-  if (auto* m = ex.rnd_rewards_model())
-    run(rnd_rewards, [&] { return evaluation::evaluate_errors(*m, test, mean, learned, eo); });
 
   if (!ex.communicator().root()) return r;  // rank 0 alone prints and writes
   evaluation::print_table(std::cout, r);

@@ -20,7 +20,6 @@
 #include "lookaround/experiment/run_record.hpp"
 #include "lookaround/experiment/settings.hpp"
 #include "lookaround/policies/learned_policy.hpp"
-#include "lookaround/policies/random_policy.hpp"
 #include "lookaround/transfer/supervised_policy.hpp"
 #include "lookaround/transfer/transfer_evaluator.hpp"
 
@@ -74,9 +73,9 @@ inline std::string transfer_markdown(
 
 /// Runs the transfer stage after the main experiment. `task_data`: labelled viewgrids of the
 /// target tasks (train: model A's heads and the supervised policies, val: head selection, test:
-/// the table); `mean`: the channel mean the models were trained with. `extra` adds learned
-/// agents (e.g. lookaround+spl) by name; the experiment's lookaround+spl models join by
-/// themselves when it has them. Returns the rows.
+/// the table); `mean`: the channel mean the models were trained with. Its rows are the
+/// experiment's methods() that enter transfer, plus the supervised policies; `extra` adds
+/// learned agents by name after them. Returns the rows.
 template <class Ex, ViewgridGeometry G>
 std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
     Ex& ex, const Dataset<G>& task_data, const std::array<double, G::channels>& mean,
@@ -92,8 +91,6 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
     std::fprintf(stderr, "transfer: no labelled tasks or no test viewgrids; skipped\n");
     return {};
   }
-  if (ex.spl_reward_model()) extra.emplace_back(spl_reward, ex.spl_reward_model());
-  if (ex.spl_demo_model()) extra.emplace_back(spl_demo, ex.spl_demo_model());
   auto say = [&](const char* what, double sec) {
     if (s.train.progress) std::fprintf(stderr, "transfer: %-28s %.0f s\n", what, sec);
   };
@@ -146,16 +143,20 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   };
   policies::LearnedPolicy greedy;
   greedy.greedy = s.greedy;
-  row("one-view", [&] { return scores(ex.one_view(), policies::RandomPolicy{}, 1, true, true); });
-  row("rnd-actions",
-      [&] { return scores(ex.rnd_actions(), policies::RandomPolicy{}, T, true, true); });
-  row("large-action", [&] {
-    return scores(ex.baseline("large-action"), policies::LargeActionPolicy{}, T, true, true);
-  });
-  row("peek-saliency", [&] {
-    return scores(ex.baseline("peek-saliency"),
-                  policies::PeekSaliencyPolicy({mean.begin(), mean.end()}), T, true, true);
-  });
+  const auto method_row = [&](const auto& m) {
+    const int glimpses = m.glimpses ? m.glimpses : T;
+    row(m.name, [&] {
+      return with_policy(m, [&](auto& p) { return scores(*m.model, p, glimpses, true, true); });
+    });
+  };
+  // Every row of the experiment's table that enters transfer, the supervised row before the
+  // first learned one (Table 1's order).
+  const auto& methods = ex.methods();
+  auto first_learned = methods.begin();
+  while (first_learned != methods.end() && first_learned->kind != MethodKind::learned)
+    ++first_learned;
+  for (auto it = methods.begin(); it != first_learned; ++it)
+    if (it->transfer) method_row(*it);
 
   // supervised: one policy per task, trained with that task's reward; its row takes each
   // column from the policy of that column's task.
@@ -185,7 +186,8 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   });
   rows.emplace_back("supervised", sup);
   say("supervised (train + test)", sup_sec);
-  row("lookaround", [&] { return scores(ex.lookaround(), greedy, T, true, true); });
+  for (auto it = first_learned; it != methods.end(); ++it)
+    if (it->transfer) method_row(*it);
   for (auto& [name, model] : extra)
     if (model) row(name, [&, m = model] { return scores(*m, greedy, T, true, true); });
   // What the viewgrids alone cost pose estimation: the true viewgrid as the reconstruction.
