@@ -1,1 +1,1 @@
-lookaround_add_test(test_data test_dataset.cpp test_native_format.cpp)
+lookaround_add_test(test_data test_dataset.cpp test_load_dataset.cpp test_native_format.cpp)
