@@ -107,3 +107,23 @@ TEST_CASE("hdf5: wrong rank, dtype, geometry or labels are named", "[hdf5]") {
   CHECK_THROWS_AS(load_hdf5<G>(dir / "cut.h5"), std::runtime_error);
   fs::remove_all(dir);
 }
+
+TEST_CASE("hdf5: load_dataset_with_hdf5 reads either format by its extension", "[hdf5]") {
+  const fs::path dir = temp_dir();
+  Dataset<G> d;
+  d.train.viewgrids = ViewgridBatch<G, std::uint8_t>(2, std::uint8_t{5});
+  d.test.viewgrids = ViewgridBatch<G, std::uint8_t>(1, std::uint8_t{66});
+  save_hdf5(dir / "d.h5", d);
+  save_hdf5(dir / "d.hdf5", d);
+  save_native(dir / "d.lkd", d);
+  for (const char* name : {"d.h5", "d.hdf5", "d.lkd"}) {
+    const Dataset<G> e = load_dataset_with_hdf5<G>(dir / name);
+    CHECK(e.train.viewgrids.storage() == d.train.viewgrids.storage());
+    CHECK(e.test.viewgrids.storage() == d.test.viewgrids.storage());
+  }
+  // The extension decides: a native file named .h5 goes to the HDF5 reader, which names it.
+  fs::copy_file(dir / "d.lkd", dir / "native.h5");
+  CHECK_THROWS_WITH(load_dataset_with_hdf5<G>(dir / "native.h5"),
+                    Catch::Contains((dir / "native.h5").string()));
+  fs::remove_all(dir);
+}

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lookaround/data/dataset.hpp"
+#include "lookaround/data/load_dataset.hpp"
 
 namespace lookaround {
 
@@ -316,6 +317,14 @@ void save_hdf5(const std::filesystem::path& path, const Dataset<G>& dataset, int
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) fail("cannot rename " + tmp.string() + ": " + ec.message());
+}
+
+/// load_dataset (data/load_dataset.hpp) that also reads HDF5: .h5/.hdf5 files through load_hdf5,
+/// every other file as a native one. A separate name rather than a macro inside load_dataset, so
+/// the core header means the same in every translation unit whether or not HDF5 is linked.
+template <ViewgridGeometry G>
+Dataset<G> load_dataset_with_hdf5(const std::filesystem::path& path) {
+  return is_hdf5_path(path) ? load_hdf5<G>(path) : load_dataset<G>(path);
 }
 
 }  // namespace lookaround
