@@ -1,6 +1,6 @@
 // The body both example programs share: flags (adapters/cli11.hpp) -> ExperimentSettings ->
-// data (procedural or a file) -> experiment::Experiment::run, a closing summary of wall times,
-// and with --seeds K the mean and spread of K runs.
+// data (procedural or a file) -> experiment::Experiment::run, a closing summary of wall times;
+// --seeds and --budgets repeat that run through experiment/multi_run.hpp.
 #pragma once
 
 #include <cmath>
@@ -8,10 +8,11 @@
 #include <functional>
 #include <iostream>
 #include <lookaround/adapters/cli11.hpp>
+#include <lookaround/core/communicator.hpp>
 #include <lookaround/core/parallel.hpp>
-#include <lookaround/data/native_format.hpp>
-#include <lookaround/evaluation/multi_run.hpp>
+#include <lookaround/data/load_dataset.hpp>
 #include <lookaround/experiment/experiment.hpp>
+#include <lookaround/experiment/multi_run.hpp>
 #include <lookaround/experiment/recipes.hpp>
 #include <thread>
 #include "example_host.hpp"
@@ -78,10 +79,13 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
                 const std::function<void(adapters::ExperimentFlags&)>& data_flags = {},
                 ExampleHost* host = nullptr) {
   const std::string program = "lookaround_" + name;
+  // Which rank this is: rank 0 alone prints and writes the seeds' and budgets' summaries.
+  const Communicator* ranks = &local_communicator();
 #ifdef LOOKAROUND_HAVE_MPI
   // Under mpirun -np K every rank runs this; one process without mpirun is a world of one.
   mpi::MpiSession mpi_session(argc, argv);
   mpi::MpiCommunicator world;
+  ranks = &world;
 #endif
   CLI::App app(summary, program);
   const experiment::Recipe chosen =
@@ -169,16 +173,11 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
           return;
         }
         const fs::path file = flags.value("data");
-        if (file.extension() == ".h5" || file.extension() == ".hdf5") {
 #ifdef LOOKAROUND_HAVE_HDF5
-          data.train = load_hdf5<G>(file);
+        data.train = load_dataset_with_hdf5<G>(file);
 #else
-          throw std::runtime_error(flags.value("data") +
-                                   ": HDF5 files need a build with -DLOOKAROUND_WITH_HDF5=ON");
+        data.train = load_dataset<G>(file);  // refuses .h5, naming the CMake option
 #endif
-        } else {
-          data.train = load_native<G>(file);
-        }
         data.test = data.train.test.viewgrids;
         data.test_description = "the file's test split";
         if (flags.given("test") && test < data.test.size()) s.max_test_items = test;
@@ -219,9 +218,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       if (data.transfer) transfer_data = [&] { return data.transfer(flags.quick()); };
       ex.add_seconds("data", data_seconds);
       const evaluation::Results r = ex.run(data.train, data.test, transfer_data);
-#ifdef LOOKAROUND_HAVE_MPI
-      if (!world.root()) return r;
-#endif
+      if (!ranks->root()) return r;
       std::printf("\nwall time: data %.0f s", data_seconds);
       for (const auto& [stage, sec] : ex.seconds())
         if (stage != "data") std::printf(", %s %.0f s", stage.c_str(), sec);
@@ -229,28 +226,10 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       if (host) host->runs.emplace_back(s.out, r);
       return r;
     };
+    const experiment::MultiRunOutput summary_output{ranks, &std::cout};
     const std::vector<int> budgets = flags.budgets();
     if (!budgets.empty()) {  // Fig. S4: one run per budget, the first one's one-view shared
-      std::vector<std::pair<int, evaluation::Results>> runs;
-      const int longest = *std::max_element(budgets.begin(), budgets.end());
-      for (int T : budgets) {
-        ExperimentSettings one = s;
-        one.train.episode_length = T;
-        one.eval_glimpses = std::max(s.eval_glimpses, longest);
-        one.out = s.out / ("T" + std::to_string(T));
-        if (!runs.empty()) one.one_view_from = s.out / ("T" + std::to_string(budgets.front()));
-        runs.emplace_back(T, run_one(one));
-      }
-#ifdef LOOKAROUND_HAVE_MPI
-      if (!world.root()) return 0;
-#endif
-      const auto table = evaluation::budget_results(runs, {"rnd-actions", "lookaround"});
-      std::ofstream(s.out / "budgets.md") << evaluation::markdown_table(table);
-      evaluation::write_json(s.out / "budgets.json", table);
-      evaluation::write_error_plot(s.out / "budgets.png", table);
-      std::printf("\nerror after each glimpse per trained T (%s/budgets.md):\n",
-                  s.out.string().c_str());
-      evaluation::print_table(std::cout, table);
+      experiment::run_budgets(s, budgets, run_one, summary_output);
       return 0;
     }
     if (seeds == 1) {
@@ -258,19 +237,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
       return 0;
     }
     // --seeds K: K whole runs, each in its own folder, then mean and spread per method.
-    std::vector<std::pair<std::uint64_t, evaluation::Results>> runs;
-    for (int k = 0; k < seeds; ++k) {
-      ExperimentSettings one = s;
-      one.train.seed = s.train.seed + static_cast<std::uint64_t>(k);
-      one.out = s.out / ("seed_" + std::to_string(one.train.seed));
-      runs.emplace_back(one.train.seed, run_one(one));
-    }
-#ifdef LOOKAROUND_HAVE_MPI
-    if (!world.root()) return 0;
-#endif
-    evaluation::write_seed_summary(s.out, runs);
-    std::printf("\nover %d seeds (%s/seeds.md):\n", seeds, s.out.string().c_str());
-    evaluation::print_seed_summary(std::cout, runs);
+    experiment::run_seeds(s, seeds, run_one, summary_output);
     return 0;
   } catch (const std::exception& e) {
     if (host) throw;  // the host reports it (its type kept)
