@@ -45,7 +45,7 @@ std::string numbered_folder(const char* prefix, Integer n) {
 }  // namespace detail
 
 /// The settings of run k (0-based) of run_seeds: seed base.train.seed + k, in the folder
-/// base.out / seed_<that seed>, so a folder's name is the seed it was trained with.
+/// base.out / seed_\<that seed\>, so a folder's name is the seed it was trained with.
 inline ExperimentSettings seed_settings(const ExperimentSettings& base, int k) {
   ExperimentSettings one = base;
   one.train.seed = base.train.seed + static_cast<std::uint64_t>(k);
@@ -79,7 +79,7 @@ inline evaluation::SeedRuns run_seeds(const ExperimentSettings& base, int count,
 
 /// The settings of the run with budget T among `budgets` (run_budgets): T glimpses in training,
 /// every run tested on the longest budget's glimpses (at least base.eval_glimpses) so the curves
-/// compare, in the folder base.out / T<T>; every run but the first loads the first one's
+/// compare, in the folder base.out / T\<T\>; every run but the first loads the first one's
 /// one-view stage (one_view_from), which does not depend on T.
 inline ExperimentSettings budget_settings(const ExperimentSettings& base,
                                           const std::vector<int>& budgets, std::size_t k) {
