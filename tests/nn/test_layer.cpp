@@ -25,7 +25,7 @@ static_assert(const_forward_in_both<nn::AvgPool2d> && const_forward_in_both<nn::
 static_assert(const_forward_in_both<nn::LeakyReLU>);
 // BatchNorm1d updates its running statistics in training mode's forward.
 static_assert(layer_in_both<nn::BatchNorm1d> && !nn::ConstForwardLayer<nn::BatchNorm1d<float>>);
-// A chain of layers is a layer.
+// A chain of layers is a layer; with a BatchNorm1d, its forward is not const (test_chain.cpp).
 static_assert(nn::ConstForwardLayer<nn::Chain<nn::Conv2d<float>, nn::ReLU<float>>>);
 static_assert(nn::ConstForwardLayer<nn::Chain<nn::ConvTranspose2d<double>>>);
 
@@ -123,6 +123,14 @@ TEST_CASE("Every layer keeps the contract of layer.hpp", "[nn][layer]") {
         nn::AvgPool2d<double>(3, 3, 2, 9, 8));
     reset_for_contract(chain.layer<0>());
     check_contract(chain, chain.layer<0>().in_features(), chain.layer<2>().out_features());
+  }
+  SECTION("Chain with BatchNorm1d, in both modes") {
+    nn::Chain<nn::Linear<double>, nn::BatchNorm1d<double>, nn::ReLU<double>> chain(
+        nn::Linear<double>(5, 4), nn::BatchNorm1d<double>(4), nn::ReLU<double>());
+    reset_for_contract(chain.layer<0>());
+    check_contract(chain, 5, 4);
+    chain.set_training(false);
+    check_contract(chain, 5, 4);
   }
 }
 

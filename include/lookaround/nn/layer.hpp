@@ -29,7 +29,8 @@ namespace lookaround::nn {
 ///   forward and dx == dy in backward; every other layer needs distinct tensors.
 ///
 /// Forward is const except where it updates state by definition (BatchNorm1d's running
-/// statistics in training mode). Recurrent layers (LSTM) step instead: see lstm.hpp.
+/// statistics in training mode; a Chain holding one, chain.hpp). Recurrent layers (LSTM) step
+/// instead: see lstm.hpp.
 template <class L>
 concept Layer = Module<L> &&
     requires(L& layer, const Tensor<typename L::Scalar>& x, Tensor<typename L::Scalar>& y,
