@@ -216,12 +216,14 @@ class LookAroundModel {
       decoder_gradient(c, *d_prediction, g_h_);
       dh_total_ += g_h_;
     }
+    // Each head writes its dL/dx (nn/layer.hpp); ACT and the critic share one input, so add.
     g_act_in_.setZero(batch, act_width(options_));
     bool any_head = false;
     if (d_logits && c.parts.act) {
       g_logits_ = *d_logits;
       if (options_.temperature != 1.0) g_logits_ /= static_cast<S>(options_.temperature);
-      act_.backward(g_logits_, &g_act_in_, c.act);
+      act_.backward(g_logits_, &g_head_, c.act);
+      g_act_in_ += g_head_;
       any_head = true;
     }
     if (d_value && c.parts.critic && options_.critic_full_observation) {
@@ -230,7 +232,8 @@ class LookAroundModel {
             "LookAroundModel::backward_step: the critic sees the viewgrid: "
             "its gradient needs d_panorama");
       g_critic_in_.setZero(batch, critic_width(options_));
-      critic_.backward(*d_value, &g_critic_in_, c.critic);
+      critic_.backward(*d_value, &g_head_, c.critic);
+      g_critic_in_ += g_head_;
       if (!options_.detach_policy_input) dh_total_ += g_critic_in_.leftCols(hidden);
       const auto features = g_critic_in_.rightCols(CriticFuse<G, S>::out_features);
       if (d_panorama->size() == 0)
@@ -238,7 +241,8 @@ class LookAroundModel {
       else
         *d_panorama += features;
     } else if (d_value && c.parts.critic) {
-      critic_.backward(*d_value, &g_act_in_, c.critic);
+      critic_.backward(*d_value, &g_head_, c.critic);
+      g_act_in_ += g_head_;
       any_head = true;
     }
     if (any_head && !options_.detach_policy_input) dh_total_ += g_act_in_.leftCols(hidden);
@@ -440,8 +444,8 @@ class LookAroundModel {
   Tensor decode_in_, decode_norm_;
   typename ViewgridDecoder<G, S>::Cache decode_cache_;
   // Backward's intermediate gradients, reused across calls.
-  Tensor dh_total_, dc_in_, g_dec_, g_h_, g_logits_, g_act_in_, g_critic_in_, g_fused_, g_a_, g_b_,
-      g_c_, g_pro_;
+  Tensor dh_total_, dc_in_, g_dec_, g_h_, g_logits_, g_head_, g_act_in_, g_critic_in_, g_fused_,
+      g_a_, g_b_, g_c_, g_pro_;
 };
 
 }  // namespace lookaround::model
