@@ -9,13 +9,15 @@
 
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/nn/batch_norm1d.hpp"
+#include "lookaround/nn/chain.hpp"
 #include "lookaround/nn/conv_transpose2d_leaky_relu.hpp"
 #include "lookaround/nn/leaky_relu.hpp"
 #include "lookaround/nn/linear.hpp"
 
 namespace lookaround::model {
 
-/// DECODE: the aggregated state to the whole viewgrid.
+/// DECODE: the aggregated state to the whole viewgrid. The dense front is a Chain; the up-steps
+/// are not, since a chain's caches would keep every map (12.5 MB at the largest scale) twice more.
 template <ViewgridGeometry G, class S>
 class ViewgridDecoder {
  public:
@@ -27,31 +29,30 @@ class ViewgridDecoder {
   static constexpr int up_in(int k) { return k == 0 ? 64 : (k == 1 ? 256 : 128); }
   static constexpr int up_out(int k) { return k == ups - 1 ? out_maps : up_in(k + 1); }
 
+  /// BatchNorm1d -> Linear -> LeakyReLU(0.2), on (batch, 256).
+  using Front = nn::Chain<nn::BatchNorm1d<S>, nn::Linear<S>, nn::LeakyReLU<S>>;
   /// One scale step: a stride-2 ConvTranspose(5), then LeakyReLU, fused in one pass.
   using Up = nn::ConvTranspose2dLeakyReLU<S>;
 
   /// Every map is kept once: an up-step's input is the previous step's output (the first's is
   /// fc_act_out) and the last step's output is the caller's y, which backward reads back.
   struct Cache {
-    typename nn::BatchNorm1d<S>::Cache bn;
-    typename nn::Linear<S>::Cache fc;
-    typename nn::LeakyReLU<S>::Cache fc_act;
-    nn::Tensor<S> bn_out, fc_out, fc_act_out;
+    typename Front::Cache front;
+    nn::Tensor<S> fc_act_out;
     std::array<nn::Tensor<S>, ups - 1> up_out;  ///< every up-step's output but the last (y)
   };
 
   /// Names follow the published Sequential: "<prefix>.0" BatchNorm, ".1" Linear, ".4" ... up-convs.
   explicit ViewgridDecoder(const std::string& prefix = "decode")
-      : bn_(in_features, prefix + ".0"),
-        fc_(in_features, 64 * 4 * 4, prefix + ".1"),
-        fc_act_(S(0.2)),
+      : front_(nn::BatchNorm1d<S>(in_features, prefix + ".0"),
+               nn::Linear<S>(in_features, 64 * 4 * 4, prefix + ".1"), nn::LeakyReLU<S>(S(0.2))),
         up_(make_ups(prefix, std::make_integer_sequence<int, ups>{})) {}
 
   void reset_parameters(nn::Init init, Rng& rng) {
-    fc_.reset_parameters(init, rng);
+    front_.template layer<1>().reset_parameters(init, rng);
     for (auto& u : up_) u.conv().reset_parameters(init, rng);
   }
-  void set_training(bool on) { bn_.set_training(on); }
+  void set_training(bool on) { front_.set_training(on); }
   /// The up-convolutions' precision (nn/precision.hpp): ~95 % of DECODE's multiply-adds.
   void set_precision(nn::Precision p) {
     for (auto& u : up_) u.conv().set_precision(p);
@@ -59,9 +60,7 @@ class ViewgridDecoder {
 
   /// h: (batch, 256); y: (batch, N*M*C*H*W), the viewgrid in (N, M, C, H, W) order.
   void forward(const nn::Tensor<S>& h, nn::Tensor<S>& y, Cache& c) {
-    bn_.forward(h, c.bn_out, c.bn);
-    fc_.forward(c.bn_out, c.fc_out, c.fc);
-    fc_act_.forward(c.fc_out, c.fc_act_out, c.fc_act);
+    front_.forward(h, c.fc_act_out, c.front);
     for (std::size_t k = 0; k < up_.size(); ++k) up_[k].forward(up_input(c, k), up_output(c, y, k));
   }
 
@@ -75,18 +74,15 @@ class ViewgridDecoder {
       up_[k].backward(*g, &scratch_a_, up_input(c, k), up_output(c, y, k));
       std::swap(scratch_a_, scratch_b_);
     }
-    fc_act_.backward(scratch_b_, &scratch_a_, c.fc_act);
-    fc_.backward(scratch_a_, &scratch_b_, c.fc);
-    bn_.backward(scratch_b_, &dh, c.bn);
+    front_.backward(scratch_b_, &dh, c.front);
   }
 
   nn::ParameterList<S> parameters() {
-    nn::ParameterList<S> p = bn_.parameters();
-    nn::append_parameters(p, fc_.parameters());
+    nn::ParameterList<S> p = front_.parameters();
     for (auto& u : up_) nn::append_parameters(p, u.parameters());
     return p;
   }
-  nn::ParameterList<S> buffers() { return bn_.buffers(); }
+  nn::ParameterList<S> buffers() { return front_.buffers(); }
 
  private:
   static const nn::Tensor<S>& up_input(const Cache& c, std::size_t k) {
@@ -104,9 +100,7 @@ class ViewgridDecoder {
                k == ups - 1 ? 0.8 : 0.2)...};
   }
 
-  nn::BatchNorm1d<S> bn_;
-  nn::Linear<S> fc_;
-  nn::LeakyReLU<S> fc_act_;
+  Front front_;
   std::array<Up, ups> up_;
   nn::Tensor<S> scratch_a_, scratch_b_;  // backward's intermediate gradients, reused
 };
