@@ -50,7 +50,9 @@ class PieceSteps {
     for (auto* b : buffers)
       start_.insert(start_.end(), b->value.data(), b->value.data() + b->value.size());
 
-    const auto [lo, hi] = comm.range(k);
+    // Not a structured binding: clang 14 cannot capture one in a lambda.
+    const auto range = comm.range(k);
+    const std::size_t lo = range.first, hi = range.second;
     // The loss terms, then each transition's reward sum (the average baseline's counts).
     constexpr std::size_t terms = LossStats::terms.size();
     const std::size_t stats_width = terms + transitions;
@@ -108,7 +110,8 @@ class PieceSteps {
     std::size_t batches = 0;
     work.for_each_batch(batch_size, [&](const rollout::WorkBatch&) { ++batches; });
     if (batches == 0) return 0.0;
-    const auto [lo, hi] = comm.range(batches);
+    const auto range = comm.range(batches);
+    const std::size_t lo = range.first, hi = range.second;  // captured below: no binding
     std::vector<double> mine, all(batches);
     std::size_t index = 0;
     work.for_each_batch(batch_size, [&](const rollout::WorkBatch& b) {
