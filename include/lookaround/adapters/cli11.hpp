@@ -170,6 +170,7 @@ class ExperimentFlags {
       throw std::invalid_argument("--gae-lambda needs --advantage gae");
     t.loss.entropy_coeff = real("entropy-coeff", v("entropy-coeff"));
     t.loss.normalize_advantage = on("normalize-advantage") || t.loss.normalize_advantage;
+    t.loss.motion_cost = training::MotionCost::parse(v("motion-cost"));
     s.greedy = !on("sampled");
     s.model.act_on_elevation = !on("no-act-elevation") && s.model.act_on_elevation;
     s.model.act_on_time = !on("no-act-time") && s.model.act_on_time;
@@ -307,6 +308,11 @@ class ExperimentFlags {
            "critic) or monte-carlo (R_t - V(s_t))");
     option("gae-lambda", num(tr.loss.gae_lambda),
            "lambda of --advantage gae, 0 (= critic) to 1 (= monte-carlo)");
+    option("motion-cost", tr.loss.motion_cost.name(),
+           "what each motion costs, subtracted from its reward: none, uniform[:s], "
+           "azimuth-dear[:s] (s per azimuth step, s/4 per elevation step) or elevation-dear[:s]; "
+           "s in x1e-3 error per step of the commanded motion, default 1 (the paper's "
+           "Discussion: embodiment-specific costs)");
     option("lr", num(tr.lr), "phase-2 learning rate (published --lr 1e-4)");
     option("entropy-coeff", num(tr.loss.entropy_coeff),
            "entropy bonus weight (published --lambda_entropy)");

@@ -15,6 +15,7 @@
 #include "lookaround/evaluation/episode_picture.hpp"
 #include "lookaround/evaluation/error_plot.hpp"
 #include "lookaround/evaluation/evaluator.hpp"
+#include "lookaround/evaluation/motion_cost_table.hpp"
 #include "lookaround/evaluation/results.hpp"
 #include "lookaround/evaluation/trajectories.hpp"
 #include "lookaround/experiment/methods.hpp"
@@ -156,6 +157,10 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
   evaluation::write_behaviour_tables(s.out, behaviour);
   if (!behaviour.methods.empty())
     evaluation::write_behaviour_png(s.out / "behaviour.png", behaviour);
+  // A run trained with a motion cost: what each method's motions cost beside its error.
+  if (s.train.loss.motion_cost.active())
+    std::ofstream(s.out / "motion_cost.md")
+        << evaluation::motion_cost_markdown(r, behaviour, s.train.loss.motion_cost);
   write_episode_pictures(ex, test, mean, learned, eo, episodes, r);
   return r;
 }

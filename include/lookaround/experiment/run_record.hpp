@@ -107,6 +107,8 @@ inline JsonFields settings_fields(const ExperimentSettings& s) {
       {"train.loss.gae_lambda", number(l.gae_lambda)},
       {"train.loss.reward", n(static_cast<int>(l.reward))},
       {"train.loss.normalize_advantage", boolean(l.normalize_advantage)},
+      {"train.loss.motion_cost.azimuth", number(l.motion_cost.azimuth)},
+      {"train.loss.motion_cost.elevation", number(l.motion_cost.elevation)},
       {"train.seed", n(t.seed)},
       {"train.micro_batches", n(t.micro_batches)},
       {"train.max_val_items", n(t.max_val_items)},

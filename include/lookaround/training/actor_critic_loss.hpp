@@ -13,6 +13,7 @@
 
 #include "lookaround/nn/categorical.hpp"
 #include "lookaround/rollout/rollout.hpp"
+#include "lookaround/training/motion_cost.hpp"
 
 namespace lookaround::training {
 
@@ -47,6 +48,7 @@ struct LossOptions {
   double gae_lambda = 0.95;  ///< lambda of Advantage::gae, in [0, 1]
   RewardSignal reward = RewardSignal::final_error;
   bool normalize_advantage = false;  ///< divide advantages by their batch standard deviation
+  MotionCost motion_cost;            ///< subtracted from each transition's reward (none: free)
 };
 
 /// One batch's loss terms and rewards, for logging.
@@ -167,7 +169,8 @@ LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::R
 
   // Rewards of the T-1 transitions, returns, values and advantages, all (batch, 1).
   const int n = T - 1;
-  const std::vector<Tensor> reward = transition_rewards(ep.errors, ep.shaped, o);
+  std::vector<Tensor> reward = transition_rewards(ep.errors, ep.shaped, o);
+  subtract_motion_costs<A>(o.motion_cost, ep.actions, reward);
   const std::vector<Tensor> ret = returns(reward);
   std::vector<const Tensor*> values(static_cast<std::size_t>(std::max(n, 0)), nullptr);
   for (int t = 0; t < n; ++t)

@@ -2,6 +2,7 @@
 // validation), and check_options, the one place they are checked against a geometry.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -78,6 +79,11 @@ void check_options(const TrainOptions& o) {
   if (o.val_starts < 0 || o.val_starts > G::views)
     fail("val_starts must lie in 0 (every start view) to " + std::to_string(G::views) +
          " (the views of a viewgrid), got " + std::to_string(o.val_starts));
+  const auto& mc = o.loss.motion_cost;
+  if (!(mc.azimuth >= 0 && mc.elevation >= 0 && std::isfinite(mc.azimuth) &&
+        std::isfinite(mc.elevation)))
+    fail("loss.motion_cost must be finite and >= 0, got azimuth " + std::to_string(mc.azimuth) +
+         ", elevation " + std::to_string(mc.elevation));
   for (int e : o.start_elevations)
     if (e < 0 || e >= G::elevations)
       fail("start elevation " + std::to_string(e) + " outside 0.." +
