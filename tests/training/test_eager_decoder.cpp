@@ -3,6 +3,7 @@
 // the order DECODE's parameter gradients are summed in), and one glimpse's DECODE buffers serve
 // every glimpse of the episode.
 #include <catch2/catch.hpp>
+#include <lookaround/policies/learned_policy.hpp>
 #include <lookaround/training/actor_critic_loss.hpp>
 #include <support/scene_splits.hpp>
 
