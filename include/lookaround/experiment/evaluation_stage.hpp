@@ -142,8 +142,8 @@ evaluation::Results evaluate_methods(Ex& ex, const ViewgridBatch<G, std::uint8_t
                                            m.glimpses == 1 ? one : eo);
       });
     });
-  policies::LearnedPolicy learned;  // the pictures' lookaround episodes
-  learned.greedy = s.greedy;
+  // The pictures' lookaround episodes move as its row does.
+  auto learned = std::get<policies::LearnedPolicy>(ex.find("lookaround")->policy);
 
   if (!ex.communicator().root()) return r;  // rank 0 alone prints and writes
   evaluation::print_table(std::cout, r);

@@ -77,7 +77,10 @@ class Experiment : public Stages<G, A> {
     return nullptr;
   }
   /// The model a row is evaluated with, null when this run has no such row.
-  Model* model(const std::string& name) const { return find(name) ? find(name)->model : nullptr; }
+  Model* model(const std::string& name) const {
+    const Row* m = find(name);
+    return m ? m->model : nullptr;
+  }
 
   Model& rnd_actions() { return rnd_; }
   Model& lookaround() { return lookaround_; }
