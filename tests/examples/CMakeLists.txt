@@ -51,3 +51,13 @@ if(TARGET lookaround_sun360 AND TARGET lookaround::mpi)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/run_mpi.cmake)
   set_tests_properties(examples.sun360_mpi PROPERTIES LABELS smoke TIMEOUT 3600 PROCESSORS 2)
 endif()
+
+# A motion cost (--motion-cost) recorded in run.json and priced in motion_cost.md (~60 s).
+if(TARGET lookaround_sun360)
+  add_test(NAME examples.sun360_motion_cost_quick
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_motion_cost -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_motion_cost.cmake)
+  set_tests_properties(examples.sun360_motion_cost_quick PROPERTIES
+                       LABELS smoke TIMEOUT 600 COST 60)
+endif()
