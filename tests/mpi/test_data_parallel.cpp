@@ -1,10 +1,12 @@
 // Data-parallel training over MPI: the parameters of a 2-rank run equal a 1-process run's at the
-// same global batch, bit for bit; BatchNorm's running statistics and the average-reward baseline
-// too; a 2-rank run resumes on one.
+// same global batch, bit for bit, and so do 1-, 2-, 3- and 4-rank runs' (the ordered
+// reduce-scatter); BatchNorm's running statistics and the average-reward baseline too; a 2-rank
+// run resumes on one.
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +14,8 @@
 #include <lookaround/training/trainer.hpp>
 #include <support/scene_splits.hpp>
 #include <support/toy_train_options.hpp>
+
+#include "first_ranks.hpp"
 
 using namespace lookaround;
 namespace fs = std::filesystem;
@@ -64,7 +68,57 @@ void require_same(DpModel& a, DpModel& b) {
     REQUIRE(ba[k]->value == bb[k]->value);
   }
 }
+
+// Every parameter and buffer, bit for bit (no REQUIRE: ranks of a sub-communicator must all
+// go on to the next collective).
+bool same_bits(DpModel& a, DpModel& b) {
+  const auto flat = [](DpModel& m) {
+    std::vector<float> v;
+    for (auto* p : m.parameters()) v.insert(v.end(), p->value.data(), p->value.data() + p->size());
+    for (auto* x : m.buffers()) v.insert(v.end(), x->value.data(), x->value.data() + x->size());
+    return v;
+  };
+  const auto fa = flat(a), fb = flat(b);
+  return fa.size() == fb.size() &&
+         std::memcmp(fa.data(), fb.data(), fa.size() * sizeof(float)) == 0;
+}
 }  // namespace
+
+TEST_CASE("1, 2, 3 and 4 ranks train the parameters of 1 process, bit for bit", "[mpi][ranks]") {
+  mpi::MpiCommunicator world;
+  // One epoch of 4 steps, each in 4 pieces of 2 episodes: on 3 ranks 1, 1 and 2 pieces. SENSE
+  // and FUSE frozen (phase 2), so that the exchanged values (every other gradient and every
+  // buffer) split into 3 or 4 unequal segments.
+  auto o = dp_options(1);
+  o.freeze_sense_fuse = true;
+  DpModel alone, start;
+  init(alone, 11);
+  init(start, 11);
+  training::Trainer<DpG> b(alone, o);  // one process: LocalCommunicator
+  b.fit(dp_data());
+  std::size_t width = 0;
+  for (auto* p : alone.parameters())
+    if (!p->frozen) width += static_cast<std::size_t>(p->size());
+  for (auto* x : alone.buffers()) width += static_cast<std::size_t>(x->size());
+  INFO(width << " values a piece");
+  CHECK((width % 3 != 0 && width % 4 != 0));
+  CHECK_FALSE(same_bits(alone, start));  // training moved the weights
+  for (int n = 1; n <= world.size(); ++n) {
+    testing::FirstRanks sub(world.comm(), n);
+    if (!sub.member()) continue;
+    INFO(n << " ranks");
+    mpi::MpiCommunicator c(sub.comm());
+    DpModel spread;
+    init(spread, 11 + static_cast<std::uint64_t>(c.rank()));  // rank 0's weights broadcast
+    training::Trainer<DpG> a(spread, o);
+    a.set_communicator(c);
+    a.fit(dp_data());
+    CHECK(same_bits(spread, alone));
+    CHECK(a.history().back().loss == b.history().back().loss);
+    CHECK(a.history().back().val_error == b.history().back().val_error);
+    if (n > 1) CHECK(c.total_traffic().received > 0);
+  }
+}
 
 TEST_CASE("2 ranks train the parameters 1 process trains at the same global batch",
           "[mpi][training]") {

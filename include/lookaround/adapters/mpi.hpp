@@ -5,6 +5,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <climits>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "lookaround/core/communicator.hpp"
@@ -94,6 +96,19 @@ class MpiSession {
   }
 };
 
+/// The bytes one process sent to and received from the others, counted as if each collective
+/// sent every value straight to each process that needs it (its own part not counted). MPI's
+/// algorithms may forward values (a tree broadcast's inner nodes send more), but for the
+/// exchanges of a step, whose parts are balanced, a ring or pairwise exchange moves these.
+struct Traffic {
+  std::uint64_t sent = 0, received = 0;
+  Traffic& operator+=(const Traffic& o) {
+    sent += o.sent;
+    received += o.received;
+    return *this;
+  }
+};
+
 /// A Communicator over the processes of an MPI communicator (MPI_COMM_WORLD by default, or
 /// MPI_COMM_SELF for a one-process reference). Errors come back as exceptions rather than
 /// MPI's default abort, so they carry a message; a dead peer still ends the job through mpirun.
@@ -113,7 +128,16 @@ class MpiCommunicator final : public TypedCommunicator<MpiCommunicator> {
   int size() const override { return size_; }
   MPI_Comm comm() const { return comm_; }
 
-  void barrier() override { detail::check(MPI_Barrier(comm_), "MPI_Barrier"); }
+  void barrier() override {
+    detail::check(MPI_Barrier(comm_), "MPI_Barrier");
+    last_ = {};
+  }
+
+  /// This process's traffic in the last collective call, and summed since construction or
+  /// reset_traffic() (what benchmarks and tests read per step).
+  const Traffic& last_traffic() const { return last_; }
+  const Traffic& total_traffic() const { return total_; }
+  void reset_traffic() { total_ = last_ = {}; }
 
  private:
   friend class TypedCommunicator<MpiCommunicator>;
@@ -133,16 +157,98 @@ class MpiCommunicator final : public TypedCommunicator<MpiCommunicator> {
         MPI_Allgatherv(mine.data(), counts[static_cast<std::size_t>(rank_)], detail::datatype<T>(),
                        all.data(), counts.data(), offsets.data(), detail::datatype<T>(), comm_),
         "MPI_Allgatherv");
+    const std::size_t others = static_cast<std::size_t>(size_) - 1;
+    count<T>(mine.size() * others, all.size() - mine.size());
   }
+
+  // The ordered reduce-scatter, then an all-gather. The out.size() values split into size()
+  // contiguous segments, segment r owned by rank r. (1) Every rank sends each owner its
+  // pieces' slices of the owner's segment (MPI_Alltoallv); the slices arrive in rank order,
+  // which is piece order, since ranks own contiguous, increasing pieces. (2) Each owner sums
+  // its segment over all pieces in piece order, in double from 0.0, and scales and rounds it to
+  // T there. (3) The rounded segments are all-gathered into out. Step 3 sends the final T
+  // values rather than the double sums: T(sum * scale) is one correctly rounded IEEE operation
+  // on the same double on any rank, so it gives the same bits as the gather-then-sum on every
+  // rank, and floats halve that step's bytes. Per rank and direction that is about
+  // (pieces / size + 1) x out.size() x (size - 1) / size values, against the gather's
+  // (pieces - pieces / size) x out.size().
+  template <class T>
+  void reduce(std::span<const T> mine, std::span<T> out, std::size_t pieces, double scale) {
+    check_reduce(mine, out, pieces);
+    if (size_ == 1) {  // nothing to exchange: LocalCommunicator's sum, without the copies
+      sum_pieces(mine.data(), pieces, out.size(), out, scale);
+      count<T>(0, 0);
+      return;
+    }
+    const std::size_t width = out.size(), k = static_cast<std::size_t>(size_);
+    const auto me = static_cast<std::size_t>(rank_);
+    const std::size_t lo = pieces * me / k, own = pieces * (me + 1) / k - lo;
+    const auto seg = [&](std::size_t r) { return width * r / k; };  // segment r: seg(r)..seg(r+1)
+    const std::size_t my_lo = seg(me), my_n = seg(me + 1) - my_lo;
+    std::vector<T>& send = buffer<T>(0);
+    std::vector<T>& recv = buffer<T>(1);
+    send.resize(mine.size());
+    recv.resize(pieces * my_n);
+    std::vector<int> scounts(k), sdispls(k), rcounts(k), rdispls(k);
+    T* to = send.data();
+    for (std::size_t r = 0; r < k; ++r) {
+      const std::size_t a = seg(r), n = seg(r + 1) - a;
+      scounts[r] = detail::checked_count(own * n, "reduce_pieces");
+      sdispls[r] = detail::checked_count(own * a, "reduce_pieces");
+      for (std::size_t c = 0; c < own; ++c)
+        to = std::copy(mine.data() + c * width + a, mine.data() + c * width + a + n, to);
+      const std::size_t plo = pieces * r / k, phi = pieces * (r + 1) / k;
+      rcounts[r] = detail::checked_count((phi - plo) * my_n, "reduce_pieces");
+      rdispls[r] = detail::checked_count(plo * my_n, "reduce_pieces");
+    }
+    detail::check(
+        MPI_Alltoallv(send.data(), scounts.data(), sdispls.data(), detail::datatype<T>(),
+                      recv.data(), rcounts.data(), rdispls.data(), detail::datatype<T>(), comm_),
+        "MPI_Alltoallv");
+    sum_pieces(recv.data(), pieces, my_n, out.subspan(my_lo, my_n), scale);
+    std::vector<int> counts(k), offsets(k);
+    for (std::size_t r = 0; r < k; ++r) {
+      counts[r] = detail::checked_count(seg(r + 1) - seg(r), "reduce_pieces");
+      offsets[r] = detail::checked_count(seg(r), "reduce_pieces");
+    }
+    detail::check(MPI_Allgatherv(MPI_IN_PLACE, 0, detail::datatype<T>(), out.data(), counts.data(),
+                                 offsets.data(), detail::datatype<T>(), comm_),
+                  "MPI_Allgatherv");
+    const std::size_t others = k - 1;
+    count<T>(mine.size() - own * my_n + my_n * others, recv.size() - own * my_n + width - my_n);
+  }
+
   template <class T>
   void bcast(std::span<T> values) {
     detail::check(MPI_Bcast(values.data(), detail::checked_count(values.size(), "broadcast"),
                             detail::datatype<T>(), 0, comm_),
                   "MPI_Bcast");
+    const std::size_t others = static_cast<std::size_t>(size_) - 1;
+    if (root())
+      count<T>(values.size() * others, 0);
+    else
+      count<T>(0, values.size());
+  }
+
+  template <class T>
+  void count(std::size_t sent, std::size_t received) {
+    last_ = {sent * sizeof(T), received * sizeof(T)};
+    total_ += last_;
+  }
+  // reduce_pieces' scratch (0: packed slices to send, 1: received slices), kept between steps.
+  template <class T>
+  std::vector<T>& buffer(std::size_t which) {
+    if constexpr (std::is_same_v<T, float>)
+      return float_buffers_[which];
+    else
+      return double_buffers_[which];
   }
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
+  Traffic last_, total_;
+  std::vector<float> float_buffers_[2];
+  std::vector<double> double_buffers_[2];
 };
 
 }  // namespace lookaround::mpi

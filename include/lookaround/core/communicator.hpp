@@ -13,11 +13,31 @@
 
 namespace lookaround {
 
+/// out[j] = T(sum over pieces c in order of double(first[c * stride + j]), from 0.0, times
+/// scale): the one summation every reduce_pieces implementation uses. Blocked over j (the
+/// running sums sit on the stack), which keeps each value's order of additions.
+template <class T>
+void sum_pieces(const T* first, std::size_t pieces, std::size_t stride, std::span<T> out,
+                double scale) {
+  constexpr std::size_t block = 512;
+  double acc[block];
+  for (std::size_t j0 = 0; j0 < out.size(); j0 += block) {
+    const std::size_t n = std::min(block, out.size() - j0);
+    std::fill(acc, acc + n, 0.0);
+    for (std::size_t c = 0; c < pieces; ++c) {
+      const T* in = first + c * stride + j0;
+      for (std::size_t j = 0; j < n; ++j) acc[j] += static_cast<double>(in[j]);
+    }
+    for (std::size_t j = 0; j < n; ++j) out[j0 + j] = static_cast<T>(acc[j] * scale);
+  }
+}
+
 /// What a data-parallel run needs from its processes. Work is cut into a number of pieces
 /// chosen without looking at the process count (the "canonical" pieces); process r computes the
-/// contiguous pieces range(pieces).first .. second, every piece's results are gathered on every
-/// process in piece order, and every process then combines them in that order. So results depend
-/// on the pieces, never on the number of processes or on message arrival.
+/// contiguous pieces range(pieces).first .. second, and every piece's results are gathered on
+/// every process in piece order and combined there in that order (all_gather), or summed in piece
+/// order without gathering them (reduce_pieces). So results depend on the pieces, never on the
+/// number of processes or on message arrival.
 ///
 /// A virtual interface rather than a template policy: it crosses the trainer, the evaluation and
 /// the experiment, which would each need one more template parameter; one call per step costs
@@ -41,6 +61,21 @@ class Communicator {
                           std::size_t pieces) = 0;
   virtual void all_gather(std::span<const std::uint64_t> mine, std::span<std::uint64_t> all,
                           std::size_t pieces) = 0;
+  /// The piece-order sum of every piece, without gathering the pieces: mine holds this
+  /// process's range(pieces) pieces of out.size() values each (pieces in order); afterwards
+  /// every process holds out[j] = T((((0.0 + p0[j]) + p1[j]) + ... + p_last[j]) * scale), the
+  /// sum taken in double from 0.0 in piece order, so the result depends on the pieces alone,
+  /// never on the process count. out must not overlap mine. The default gathers every piece
+  /// (all_gather) and sums; MpiCommunicator sums each segment of out on one process and moves
+  /// about (pieces / size + 1) pieces' worth per process instead of `pieces`.
+  virtual void reduce_pieces(std::span<const float> mine, std::span<float> out, std::size_t pieces,
+                             double scale = 1.0) {
+    gather_then_sum(mine, out, pieces, scale);
+  }
+  virtual void reduce_pieces(std::span<const double> mine, std::span<double> out,
+                             std::size_t pieces, double scale = 1.0) {
+    gather_then_sum(mine, out, pieces, scale);
+  }
   /// Every process receives rank 0's values.
   virtual void broadcast(std::span<float> values) = 0;
   virtual void broadcast(std::span<double> values) = 0;
@@ -71,10 +106,32 @@ class Communicator {
                                   std::to_string((hi - lo) * stride));
     return stride;
   }
+  // Checks reduce_pieces' sizes: mine holds this process's pieces of out.size() values.
+  template <class T>
+  void check_reduce(std::span<const T> mine, std::span<T> out, std::size_t pieces) const {
+    if (pieces == 0) throw std::invalid_argument("Communicator::reduce_pieces: no pieces");
+    const auto [lo, hi] = range(pieces);
+    if (mine.size() != (hi - lo) * out.size())
+      throw std::invalid_argument(
+          "Communicator::reduce_pieces: rank " + std::to_string(rank()) + " gives " +
+          std::to_string(mine.size()) + " values, its " + std::to_string(hi - lo) + " pieces of " +
+          std::to_string(out.size()) + " hold " + std::to_string((hi - lo) * out.size()));
+  }
+
+ private:
+  template <class T>
+  void gather_then_sum(std::span<const T> mine, std::span<T> out, std::size_t pieces,
+                       double scale) {
+    check_reduce(mine, out, pieces);
+    std::vector<T> all(pieces * out.size());
+    all_gather(mine, std::span<T>(all), pieces);
+    sum_pieces(all.data(), pieces, out.size(), out, scale);
+  }
 };
 
 /// Implements the typed virtuals once, through the derived class's templates
-/// `gather<T>(mine, all, pieces)` and `bcast<T>(values)`, so a communicator writes each once.
+/// `gather<T>(mine, all, pieces)`, `reduce<T>(mine, out, pieces, scale)` and `bcast<T>(values)`,
+/// so a communicator writes each once.
 template <class Derived>
 class TypedCommunicator : public Communicator {
  public:
@@ -89,6 +146,14 @@ class TypedCommunicator : public Communicator {
                   std::size_t pieces) override {
     self().gather(mine, all, pieces);
   }
+  void reduce_pieces(std::span<const float> mine, std::span<float> out, std::size_t pieces,
+                     double scale = 1.0) override {
+    self().reduce(mine, out, pieces, scale);
+  }
+  void reduce_pieces(std::span<const double> mine, std::span<double> out, std::size_t pieces,
+                     double scale = 1.0) override {
+    self().reduce(mine, out, pieces, scale);
+  }
   void broadcast(std::span<float> values) override { self().bcast(values); }
   void broadcast(std::span<double> values) override { self().bcast(values); }
   void broadcast(std::span<std::uint64_t> values) override { self().bcast(values); }
@@ -97,7 +162,8 @@ class TypedCommunicator : public Communicator {
   Derived& self() { return static_cast<Derived&>(*this); }
 };
 
-/// One process: it computes every piece; gathering is a copy, broadcasting nothing.
+/// One process: it computes every piece; gathering is a copy, reducing the ordered sum,
+/// broadcasting nothing.
 class LocalCommunicator final : public TypedCommunicator<LocalCommunicator> {
  public:
   int rank() const override { return 0; }
@@ -110,6 +176,11 @@ class LocalCommunicator final : public TypedCommunicator<LocalCommunicator> {
   void gather(std::span<const T> mine, std::span<T> all, std::size_t pieces) {
     check_gather(mine, all, pieces);
     if (mine.data() != all.data()) std::copy(mine.begin(), mine.end(), all.begin());
+  }
+  template <class T>
+  void reduce(std::span<const T> mine, std::span<T> out, std::size_t pieces, double scale) {
+    check_reduce(mine, out, pieces);
+    sum_pieces(mine.data(), pieces, out.size(), out, scale);
   }
   template <class T>
   void bcast(std::span<T>) {}

@@ -1,7 +1,8 @@
 // PieceSteps: a training step and a validation cut into canonical pieces (micro-batches,
-// validation batches) that a Communicator spreads over processes, gathered and combined in
-// piece order, so a run gives the same numbers on any number of processes. The trainer hands
-// it its own one-piece step (Trainer::backward_piece), so the step itself is written once.
+// validation batches) that a Communicator spreads over processes, combined in piece order
+// (Communicator::reduce_pieces, all_gather), so a run gives the same numbers on any number of
+// processes. The trainer hands it its own one-piece step (Trainer::backward_piece), so the step
+// itself is written once.
 #pragma once
 
 #include <algorithm>
@@ -73,25 +74,17 @@ class PieceSteps {
       for (std::size_t q = 0; q < terms; ++q) st[q] = s.*LossStats::terms[q];
       std::copy(s.reward_sums.begin(), s.reward_sums.end(), st + terms);
     }
-    all_.resize(k * width);
-    all_stats_.resize(k * stats_width);
-    comm.all_gather(std::span<const S>(mine_), std::span<S>(all_), k);
-    comm.all_gather(std::span<const double>(mine_stats_), std::span<double>(all_stats_), k);
-
-    // Pieces combine in piece order (in double), the same sums on every process.
-    sum_.assign(width, 0.0);
-    for (std::size_t c = 0; c < k; ++c) {
-      const S* in = all_.data() + c * width;
-      for (std::size_t j = 0; j < width; ++j) sum_[j] += static_cast<double>(in[j]);
-    }
+    // The gradients and buffers: each value's piece-order sum (in double), times 1/k, the same
+    // on every process, without gathering every piece everywhere. The loss terms are a few
+    // doubles: gathered and summed here alike.
     const double inv = 1.0 / static_cast<double>(k);
-    std::size_t j = 0;
-    for (auto* p : params)
-      for (Eigen::Index q = 0; q < p->grad.size(); ++q)
-        p->grad.data()[q] = static_cast<S>(sum_[j++] * inv);
-    for (auto* b : buffers)
-      for (Eigen::Index q = 0; q < b->value.size(); ++q)
-        b->value.data()[q] = static_cast<S>(sum_[j++] * inv);
+    mean_.resize(width);
+    comm.reduce_pieces(std::span<const S>(mine_), std::span<S>(mean_), k, inv);
+    all_stats_.resize(k * stats_width);
+    comm.all_gather(std::span<const double>(mine_stats_), std::span<double>(all_stats_), k);
+    const S* in = mean_.data();
+    for (auto* p : params) in = copy_to(in, p->grad);
+    for (auto* b : buffers) in = copy_to(in, b->value);
     std::vector<double> acc(stats_width, 0.0);
     for (std::size_t c = 0; c < k; ++c)
       for (std::size_t q = 0; q < stats_width; ++q) acc[q] += all_stats_[c * stats_width + q];
@@ -133,8 +126,12 @@ class PieceSteps {
       from += b->value.size();
     }
   }
-  std::vector<S> start_, mine_, all_;
-  std::vector<double> mine_stats_, all_stats_, sum_;
+  static const S* copy_to(const S* from, nn::Tensor<S>& to) {
+    std::copy(from, from + to.size(), to.data());
+    return from + to.size();
+  }
+  std::vector<S> start_, mine_, mean_;
+  std::vector<double> mine_stats_, all_stats_;
 };
 
 }  // namespace lookaround::training
