@@ -2,7 +2,9 @@
 // T = 4, SENSE and FUSE frozen) spread over the MPI ranks it runs on, with --threads worker
 // threads per rank. Rank 0 prints
 //   ranks <K> threads <n> iterations_per_second <x>
-//   gather_ms_per_iteration <x>   (the step's gather of every piece's gradient and buffers)
+//   reduce_ms_per_iteration <x>   (the step's exchange: reduce_pieces of the gradients, buffers)
+//   gather_ms_per_iteration <x>   (the exchange before it: every piece gathered, then summed;
+//                                  lookaround_bench_mpi_exchange counts both's bytes)
 //   allreduce_ms_10mb <x>         (MPI_Allreduce of 2.5 M floats, for comparison)
 // Compare `mpirun -np 1 lookaround_bench_mpi --threads 2` with
 //         `mpirun -np 2 lookaround_bench_mpi --threads 1`.
@@ -68,20 +70,29 @@ int main(int argc, char** argv) {
       trainer.iteration(data.train, items, 0);
       step.push_back(bench::seconds_since(t0));
     }
-    // The step's gather alone: every piece's non-frozen gradients and buffers.
+    // The step's exchange alone, and the one it replaced: every piece's non-frozen gradients
+    // and buffers.
     std::size_t width = 0;
     for (auto* p : m.parameters())
       if (!p->frozen) width += static_cast<std::size_t>(p->size());
     for (auto* b : m.buffers()) width += static_cast<std::size_t>(b->size());
     const auto [lo, hi] = world.range(static_cast<std::size_t>(pieces));
-    std::vector<float> mine((hi - lo) * width, 1.0f), all(static_cast<std::size_t>(pieces) * width);
-    std::vector<double> gather, reduce;
+    std::vector<float> mine((hi - lo) * width, 1.0f), all(static_cast<std::size_t>(pieces) * width),
+        mean(width);
+    std::vector<double> exchange, gather, reduce;
     std::vector<float> big(2'500'000, 1.0f), sum(big.size());
     for (int r = 0; r < repeats; ++r) {
       world.barrier();
       auto t0 = Clock::now();
+      world.reduce_pieces(std::span<const float>(mine), std::span<float>(mean),
+                          static_cast<std::size_t>(pieces), 1.0 / pieces);
+      exchange.push_back(bench::seconds_since(t0));
+      world.barrier();
+      t0 = Clock::now();
       world.all_gather(std::span<const float>(mine), std::span<float>(all),
                        static_cast<std::size_t>(pieces));
+      sum_pieces(all.data(), static_cast<std::size_t>(pieces), width, std::span<float>(mean),
+                 1.0 / pieces);
       gather.push_back(bench::seconds_since(t0));
       world.barrier();
       t0 = Clock::now();
@@ -92,8 +103,9 @@ int main(int argc, char** argv) {
     if (world.root()) {
       std::printf("ranks %d threads %d iterations_per_second %.3f\n", world.size(), threads,
                   1.0 / bench::median(step));
-      std::printf("gathered_floats_per_iteration %zu (%zu pieces of %zu)\n", all.size(),
-                  static_cast<std::size_t>(pieces), width);
+      std::printf("exchanged_floats_per_piece %zu (%zu pieces)\n", width,
+                  static_cast<std::size_t>(pieces));
+      std::printf("reduce_ms_per_iteration %.2f\n", 1e3 * bench::median(exchange));
       std::printf("gather_ms_per_iteration %.2f\n", 1e3 * bench::median(gather));
       std::printf("allreduce_ms_10mb %.2f\n", 1e3 * bench::median(reduce));
     }
