@@ -1,0 +1,3 @@
+add_executable(lookaround_bench_paper_scale paper_scale.cpp)
+target_link_libraries(lookaround_bench_paper_scale PRIVATE lookaround::lookaround)
+lookaround_warnings(lookaround_bench_paper_scale)
