@@ -2,7 +2,8 @@
 """Error against motion for runs trained at different motion costs (--motion-cost), over seeds:
 per cost and method, the mean (and standard deviation over the seeds) of the test error x1000,
 the azimuth and elevation steps an episode's motions travel, and what that travel costs at the
-run's own price. Reads each run folder's run.json, results.json and behaviour.json; a folder of
+run's own price and at the dearest price among the folders (so the free run's route is priced
+too). Reads each run folder's run.json, results.json and behaviour.json; a folder of
 `--seeds` runs (seed_<s>/ inside) counts each seed once.
 
 usage: python3 scripts/motion_cost_sweep.py FOLDER [FOLDER ...] [--methods a,b]
@@ -51,26 +52,30 @@ def main(argv):
             folders.append(a)
     if not folders:
         sys.exit(__doc__)
+    table = [(f, [one_run(r, methods) for r in runs(f)]) for f in folders]
+    dear = max((rows[0][0] for _, rows in table), key=lambda p: p[0] + p[1])
     print("| motion cost (x1e-3 per step: azimuth, elevation) | method | seeds | error x1000 "
-          "| azimuth steps / episode | elevation steps / episode | motion cost x1000 / episode |")
-    print("|---|---|---:|---:|---:|---:|---:|")
-    for folder in folders:
-        rows = [one_run(r, methods) for r in runs(folder)]
+          "| azimuth steps / episode | elevation steps / episode | motion cost x1000 / episode "
+          f"| at {dear[0] * 1e3:g}, {dear[1] * 1e3:g} |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
+    for folder, rows in table:
+        for r in rows:
+            for v in r[2].values():
+                v["dear"] = 1e3 * (dear[0] * v["azimuth"] + dear[1] * v["elevation"])
         price = rows[0][0]
         if any(r[0] != price for r in rows):
             sys.exit(f"{folder}: its seeds were trained at different motion costs")
         label = "none" if price == (0, 0) else f"{price[0] * 1e3:g}, {price[1] * 1e3:g}"
         for m in methods:
             cells = []
-            for key in ("error", "azimuth", "elevation", "cost"):
+            for key in ("error", "azimuth", "elevation", "cost", "dear"):
                 mu, sd = mean_sd([r[2][m][key] for r in rows])
                 cells.append(f"{mu:.2f} ± {sd:.2f}")
             seeds = "/".join(str(r[1]) for r in rows)
             print(f"| {label} | {m} | {seeds} | " + " | ".join(cells) + " |")
     print()
     print("Per seed (azimuth steps / episode of lookaround):")
-    for folder in folders:
-        rows = [one_run(r, methods) for r in runs(folder)]
+    for folder, rows in table:
         if "lookaround" in methods:
             per = ", ".join(f"seed {r[1]}: {r[2]['lookaround']['azimuth']:.2f} "
                             f"(error {r[2]['lookaround']['error']:.2f})" for r in rows)
