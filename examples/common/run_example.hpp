@@ -106,6 +106,7 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
   quick_defaults.lookaround_epochs = quick.lookaround_epochs;
   quick_defaults.episode_pictures = 2;
   quick_defaults.transfer = experiment::TransferSettings::quick();
+  quick_defaults.gan = experiment::GanSettings::quick();
   adapters::ExperimentFlags flags(app, defaults, quick_defaults);
   const auto both = [](auto f, auto q) {
     return " (default " + std::to_string(f) + ", --quick " + std::to_string(q) + ")";

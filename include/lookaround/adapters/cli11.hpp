@@ -211,6 +211,11 @@ class ExperimentFlags {
     if (given("demo-drop-every"))
       s.demo_drop_every = integer_in("demo-drop-every", v("demo-drop-every"), 1, 1000000);
     s.transfer.run = !on("no-transfer") && s.transfer.run;
+    s.gan.run = on("gan-refine") || s.gan.run;
+    if (given("gan-epochs")) s.gan.epochs = integer_in("gan-epochs", v("gan-epochs"), 1, 100000);
+    if (given("gan-train"))
+      s.gan.train_items =
+          static_cast<std::size_t>(integer_in("gan-train", v("gan-train"), 0, 100000000));
     t.micro_batches = integer_in("micro-batches", v("micro-batches"), 0, t.batch_size);
     training::check_micro_batches(t);  // now, not when training starts
     return s;
@@ -372,6 +377,16 @@ class ExperimentFlags {
          "large-action, peek-saliency and horizon-sweep each train their own model with their "
          "motions instead of running on the rnd-actions model");
     flag("no-transfer", "skip the transfer tasks (the paper's Table 1)");
+    flag("gan-refine",
+         "after every stage, train a pix2pix per agent (lookaround, rnd-actions) on its final "
+         "reconstructions and write gan_*.png and gan.md (the paper's Fig. 5; it refines at "
+         "--glimpses 6)");
+    option("gan-epochs", "",
+           "--gan-refine: pix2pix epochs (default " + std::to_string(f.gan.epochs) + ", --quick " +
+               std::to_string(quick_.gan.epochs) + ")");
+    option("gan-train", "",
+           "--gan-refine: training viewgrids it learns from, 0 = all (default " +
+               std::to_string(f.gan.train_items) + ")");
     option("val-starts", std::to_string(tr.val_starts),
            "seeded start views per validation viewgrid (0 = every one)");
     option("forget-bias", tr.memory_forget_bias ? num(*tr.memory_forget_bias) : "off",

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lookaround/experiment/evaluation_stage.hpp"
+#include "lookaround/experiment/gan_stage.hpp"
 #include "lookaround/experiment/stages.hpp"
 #include "lookaround/experiment/transfer_stage.hpp"
 #include "lookaround/sidekicks/one_view_cache.hpp"
@@ -64,6 +65,10 @@ class Experiment : public Stages<G, A> {
         if (transfer_data) made = transfer_data();
         run_transfer(*this, made ? *made : data, mean_, s_.transfer);
       });
+    // Last, on its own generators: nothing above depends on whether it runs.
+    if (s_.gan.run)
+      this->seconds_["gan refinement"] =
+          timed([&] { run_gan_refinement(*this, data, test, mean_); });
     this->end_record();
     return r;
   }

@@ -50,6 +50,29 @@ struct TransferSettings {
   }
 };
 
+/// The GAN refinement (the paper's Fig. 5 / Fig. S6, experiment/gan_stage.hpp), run after every
+/// other stage when `run`: one pix2pix per method (lookaround, rnd-actions) maps its final
+/// reconstructions of training viewgrids to the truth. Its own generator: nothing else changes.
+struct GanSettings {
+  bool run = false;
+  std::size_t train_items = 1024;  ///< training viewgrids it learns from (0 = all)
+  std::size_t test_items = 64;     ///< test viewgrids of gan.md's table (0 = all)
+  int epochs = 3;
+  int filters = 16;  ///< the U-Net's and the PatchGAN's first-level channels (pix2pix: 64)
+  int pictures = 4;  ///< gan_<k>.png
+  std::uint64_t seed = 50;
+
+  static GanSettings quick() {
+    GanSettings g;
+    g.train_items = 32;
+    g.test_items = 8;
+    g.epochs = 1;
+    g.filters = 4;
+    g.pictures = 1;
+    return g;
+  }
+};
+
 /// What a program adds to the run folder's run.json beyond ExperimentSettings
 /// (experiment/run_record.hpp). Entries are (name, JSON value) pairs.
 struct ProgramRecord {
@@ -126,6 +149,7 @@ struct ExperimentSettings {
   /// paper drops it every 50 of its ~1000 epochs, a schedule a few-epoch run cannot keep).
   int demo_drop_every = 0;
   TransferSettings transfer;
+  GanSettings gan;
   ProgramRecord program;  ///< the program's own part of run.json (empty: a library caller's)
 
   int episode_length() const { return train.episode_length; }
