@@ -27,8 +27,8 @@ struct GanPanel {
   std::vector<GridPosition> seen;           ///< the views its episode glimpsed
 };
 
-/// Up to k views no panel's episode saw, spread evenly over the unseen ones in view order (a
-/// rule, not a hand's pick).
+/// Up to k views no panel's episode saw: of the unseen ones in view order, the middle one of each
+/// of k equal parts (a rule, not a hand's pick).
 template <ViewgridGeometry G>
 std::vector<GridPosition> unseen_views(const std::vector<GanPanel<G>>& panels, std::size_t k) {
   std::vector<GridPosition> unseen;
