@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <lookaround/nn/tensor.hpp>
 #include <map>
 #include <stdexcept>
@@ -113,6 +114,16 @@ bool close(const nn::Tensor<S>& a, const nn::Tensor<S>& b, double abs_tol = 1e-5
 template <class S>
 double max_abs_diff(const nn::Tensor<S>& a, const nn::Tensor<S>& b) {
   return static_cast<double>((a - b).cwiseAbs().maxCoeff());
+}
+
+/// max |a - b| / max |b|: the largest error relative to the reference's scale (the parity
+/// figure the transformer layers' tests hold to 1e-5). Infinite on a shape mismatch.
+template <class S>
+double max_relative_error(const nn::Tensor<S>& a, const nn::Tensor<S>& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || b.size() == 0)
+    return std::numeric_limits<double>::infinity();
+  const double scale = std::max(static_cast<double>(b.cwiseAbs().maxCoeff()), 1e-30);
+  return static_cast<double>((a - b).cwiseAbs().maxCoeff()) / scale;
 }
 
 inline std::string fixture_path(const std::string& name) {
