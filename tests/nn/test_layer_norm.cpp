@@ -64,6 +64,9 @@ TEST_CASE("LayerNorm: backward in place, twice, frozen weight", "[nn][layer_norm
   CHECK(ln.weight().grad == wgrad);
   CHECK((ln.bias().grad - 2 * bgrad).cwiseAbs().maxCoeff() < 1e-14);  // accumulated
   CHECK(!bgrad.isZero());
+  nn::Tensor<double> in_place = x;
+  ln.forward(in_place, in_place, cache);  // y == x
+  CHECK((in_place - y).cwiseAbs().maxCoeff() < 1e-14);
 }
 
 TEST_CASE("LayerNorm matches PyTorch", "[nn][layer_norm][pytorch]") {

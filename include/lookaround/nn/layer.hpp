@@ -25,8 +25,9 @@ namespace lookaround::nn {
 /// - Scratch: besides tables fixed at construction, a layer keeps nothing between calls but
 ///   grow-only per-thread buffers (kernels/scratch.hpp), which steady-state calls reuse
 ///   without allocating.
-/// - Aliasing: only the element-wise layers (ReLU, LeakyReLU, BatchNorm1d) accept y == x in
-///   forward and dx == dy in backward; every other layer needs distinct tensors.
+/// - Aliasing: only the element-wise and row-wise layers (ReLU, LeakyReLU, Gelu, BatchNorm1d,
+///   LayerNorm) accept y == x in forward and dx == dy in backward; every other layer needs
+///   distinct tensors.
 ///
 /// Forward is const except where it updates state by definition (BatchNorm1d's running
 /// statistics in training mode; a Chain holding one, chain.hpp). Recurrent layers (LSTM) step
