@@ -177,6 +177,18 @@ def layer_steps():
             out.backward(dh)
         return step
 
+    def attention_step(tokens, embed, heads):
+        def build():
+            torch.manual_seed(0)
+            mha = nn.MultiheadAttention(embed, heads, batch_first=True)
+            x = torch.randn(BATCH, tokens, embed, requires_grad=True)
+            dy = torch.randn(BATCH, tokens, embed)
+
+            def step():  # need_weights, as ours always returns the head-averaged map
+                mha(x, x, x, need_weights=True)[0].backward(dy)
+            return step
+        return build
+
     def deconv(cin, cout):
         return nn.ConvTranspose2d(cin, cout, 5, 2, 2, 1)
 
@@ -205,6 +217,7 @@ def layer_steps():
         "decode.deconv2": module_step(deconv(256, 128), (256, 8, 8)),
         "decode.deconv3": module_step(deconv(128, 96), (128, 16, 16)),
         "decode.lrelu3": module_step(nn.LeakyReLU(0.8), (96 * 32 * 32,)),
+        "mae.attn": attention_step(16, 128, 4),
     }
 
 

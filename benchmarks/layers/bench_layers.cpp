@@ -18,6 +18,7 @@
 #include <lookaround/nn/linear.hpp>
 #include <lookaround/nn/lstm.hpp>
 #include <lookaround/nn/max_pool2d.hpp>
+#include <lookaround/nn/multi_head_attention.hpp>
 #include <lookaround/nn/relu.hpp>
 #include <string>
 #include <support/fp32_peak.hpp>
@@ -131,6 +132,17 @@ void leaky_relu(benchmark::State& state, double slope, int features) {
   run_layer(state, layer, features, features, 2.0 * batch * features);
 }
 
+// Self-attention over rows of `tokens` tokens of `embed` features; the multiply-adds of the
+// projections (4 E^2 per token) and of the scores and their weighted sum (2 L E per token),
+// three times (forward, weight and input gradients).
+void attention(benchmark::State& state, int tokens, int embed, int heads) {
+  nn::MultiHeadAttention<float> layer(embed, heads);
+  Rng rng(1);
+  layer.reset_parameters(rng);
+  const double per_token = 4.0 * embed * embed + 2.0 * tokens * embed;
+  run_layer(state, layer, tokens * embed, tokens * embed, 3 * 2.0 * batch * tokens * per_token);
+}
+
 // One LSTM step forward and its backward step (gradient from h only).
 void lstm_step(benchmark::State& state, int in, int hidden) {
   nn::LSTM<float> layer(in, hidden);
@@ -231,6 +243,8 @@ void register_all() {
     add("decode.deconv3" + tag, [=](benchmark::State& s) { deconv_forward(s, 128, 96, 16, p); });
   }
   add("decode.lrelu3", [](benchmark::State& s) { leaky_relu(s, 0.8, 96 * 32 * 32); });
+  // A transformer encoder's self-attention (not in the 2019 network): 16 tokens of 128, 4 heads.
+  add("mae.attn", [](benchmark::State& s) { attention(s, 16, 128, 4); });
   // SENSE forward at batch 1, in microseconds: most of an act-only glimpse.
   const auto add_us = [](const std::string& name, auto fn) {
     benchmark::RegisterBenchmark(name.c_str(), fn)->UseRealTime()->Unit(benchmark::kMicrosecond);
