@@ -38,6 +38,8 @@
 #include "lookaround/sidekicks/demonstration_sidekick.hpp"
 #include "lookaround/sidekicks/one_view_cache.hpp"
 #include "lookaround/sidekicks/reward_sidekick.hpp"
+#include "lookaround/stopping/fit_error_head.hpp"
+#include "lookaround/stopping/stopping_table.hpp"
 #include "lookaround/training/trainer.hpp"
 #include "lookaround/transfer/supervised_policy.hpp"
 #include "lookaround/transfer/transfer_evaluator.hpp"

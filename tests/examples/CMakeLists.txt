@@ -22,6 +22,15 @@ if(TARGET lookaround_sun360)
                        LABELS smoke TIMEOUT 600 COST 90)
 endif()
 
+# Stopping at an error threshold (--stopping): stopping.md, .json and .png are written.
+if(TARGET lookaround_sun360)
+  add_test(NAME examples.sun360_stopping_quick
+           COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:lookaround_sun360>
+                   -DOUT=${CMAKE_CURRENT_BINARY_DIR}/sun360_stopping -P
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_stopping.cmake)
+  set_tests_properties(examples.sun360_stopping_quick PROPERTIES LABELS smoke TIMEOUT 600 COST 60)
+endif()
+
 # run.json, and --resume refusing other settings but not another thread count (~25 s).
 if(TARGET lookaround_sun360)
   add_test(NAME examples.sun360_resume

@@ -23,6 +23,8 @@ set(cases
     "--gae-lambda|0.5|--gae-lambda needs --advantage gae"
     "--seeds|0|--seeds must lie in 1 to 100, got 0"
     "--recipe|paper|--recipe must be default or published, got 'paper'"
+    "--stopping|4,nan|--stopping threshold 'nan' is NaN"
+    "--stopping|6,-3|--stopping threshold '-3' is"
     "--no-such-flag|1|no-such-flag")
 # Each program's own data flags: the scenes' sun glow, the objects' transfer test set; neither
 # program takes the other's.

@@ -1,6 +1,7 @@
 // The stopping table and plot: per-threshold means over viewgrids, the interpolated fixed-T
 // error at the same mean budget, the verdict both ways, and a drawn PNG.
 #include <catch2/catch.hpp>
+#include <limits>
 #include <lookaround/stopping/stopping_plot.hpp>
 
 using namespace lookaround;
@@ -11,7 +12,9 @@ stopping::StoppingReport table_report(double error_at_stop) {
   r.budget = 4;
   r.fixed = {{"lookaround", evaluation::MethodResult(6, 7, {12, 9, 7, 6})},
              {"rnd-actions", evaluation::MethodResult(8, 9, {12, 10, 9, 8})}};
-  r.points = {{5, 2.5, 0.1, error_at_stop, 0.2}, {1, 3.9, 0.05, 6.5, 0.2}};
+  r.points = {{5, 2.5, 0.1, error_at_stop, 0.2},
+              {1, 3.9, 0.05, 6.5, 0.2},
+              {std::numeric_limits<double>::infinity(), 1, 0, 12, 0.3}};
   r.thresholds_from = "given";
   return r;
 }
@@ -52,6 +55,7 @@ TEST_CASE("the stopping table states whether a threshold beats the fixed budget"
   CHECK_THAT(md, Catch::Contains("Yes: stopping at threshold 5 reaches 5.90 x1000 with 2.50"));
   CHECK_THAT(md, Catch::Contains("| 5 | 2.50 | 0.10 | 5.90 | 0.20 | 8.00 | 9.50 |"));
   CHECK_THAT(md, Catch::Contains("| 4 | 6.00 |"));
+  CHECK_THAT(md, Catch::Contains("| inf | 1.00 |"));
   const auto no = table_report(6.2);
   CHECK(no.winners().empty());
   CHECK_THAT(stopping::stopping_markdown(no),
@@ -59,6 +63,7 @@ TEST_CASE("the stopping table states whether a threshold beats the fixed budget"
   const std::string json = stopping::stopping_json(no);
   CHECK_THAT(json, Catch::Contains("\"reaches_fixed\": false"));
   CHECK_THAT(json, Catch::Contains("\"lookaround\": [12, 9, 7, 6]"));
+  CHECK_THAT(json, Catch::Contains("{\"threshold\": \"inf\", \"mean_glimpses\": 1,"));
   const Image img = stopping::stopping_plot(yes);
   CHECK(img.width == 760);
   CHECK(img.height == 460);

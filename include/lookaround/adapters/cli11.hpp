@@ -17,6 +17,7 @@
 
 #include "lookaround/evaluation/results.hpp"
 #include "lookaround/experiment/settings.hpp"
+#include "lookaround/stopping/stopping_rule.hpp"
 
 namespace lookaround::adapters {
 
@@ -213,6 +214,12 @@ class ExperimentFlags {
     s.transfer.run = !on("no-transfer") && s.transfer.run;
     t.micro_batches = integer_in("micro-batches", v("micro-batches"), 0, t.batch_size);
     training::check_micro_batches(t);  // now, not when training starts
+    if (given("stopping")) {
+      const auto list = stopping::ThresholdList::parse(v("stopping"), "--stopping");
+      s.stopping.run = true;
+      s.stopping.automatic = list.automatic;
+      s.stopping.thresholds = list.values;
+    }
     return s;
   }
 
@@ -380,6 +387,11 @@ class ExperimentFlags {
            "pieces each training batch is cut into, each with its own BatchNorm statistics (0: "
            "the whole batch at once); needed under mpirun -np K > 1, and results then do not "
            "depend on K");
+    option("stopping", "",
+           "after the evaluation, fit an error head on lookaround and evaluate it stopping at "
+           "the first glimpse whose estimated error is <= each threshold (x1000, e.g. 4,6,8; or "
+           "auto: from the fixed-T lookaround's errors), T_max = the evaluation's glimpses; "
+           "writes stopping.md, stopping.json, stopping.png (the paper's Discussion)");
     flag("quiet", "no progress output");
     declared_ = true;
   }

@@ -16,6 +16,7 @@
 
 #include "lookaround/experiment/evaluation_stage.hpp"
 #include "lookaround/experiment/stages.hpp"
+#include "lookaround/experiment/stopping_stage.hpp"
 #include "lookaround/experiment/transfer_stage.hpp"
 #include "lookaround/sidekicks/one_view_cache.hpp"
 #include "lookaround/sidekicks/sidekick_pictures.hpp"
@@ -48,6 +49,8 @@ class Experiment : public Stages<G, A> {
     this->write_convergence();
     evaluation::Results r;
     this->seconds_["evaluation"] = timed([&] { r = evaluate_methods(*this, test, mean_); });
+    if (s_.stopping.run)  // after the fixed-T evaluation, whose errors it is set beside
+      this->seconds_["stopping"] = timed([&] { run_stopping_stage(*this, data, test, mean_, r); });
     if (s_.sidekicks && this->comm_->root()) {
       std::printf("\nepochs to reach lookaround's final validation error (of %d):",
                   this->learned_epochs());

@@ -171,6 +171,8 @@ inline JsonFields settings_fields(const ExperimentSettings& s) {
       {"transfer.start_stride", n(x.start_stride)},
       {"transfer.pose", x.pose ? boolean(*x.pose) : "null"},
   };
+  // Only when on, so that run.json of a run without it is as before.
+  if (s.stopping.run) f.emplace_back("stopping", text(s.stopping.describe()));
   for (const auto& [name, value] : s.program.data) f.emplace_back("data." + name, value);
   return f;
 }
@@ -185,6 +187,7 @@ inline bool result_neutral(const std::string& setting) {
       "resume",          // resuming is the point
       "resume_changed",  // how strictly this run compares
       "train.progress",  // --quiet: progress output only
+      "stopping",        // adds stopping.* after the evaluation, changes no other figure
   };
   return neutral.count(setting) > 0;
 }

@@ -50,6 +50,31 @@ struct TransferSettings {
   }
 };
 
+/// Stopping at an error threshold (experiment/stopping_stage.hpp), run after the evaluation when
+/// `run`: an error head fitted on the frozen lookaround agent, then lookaround stopping at each
+/// threshold. Adds stopping.md/.json/.png and changes no other figure.
+struct StoppingSettings {
+  bool run = false;
+  bool automatic = false;          ///< thresholds from the fixed-T lookaround's errors
+  std::vector<double> thresholds;  ///< x1000 (the tables' unit), unless automatic
+  int episodes_per_viewgrid = 4;   ///< training episodes (random starts) per viewgrid for the head
+  int head_epochs = 30;            ///< Adam epochs of the error head
+
+  /// The flag's text, for run.json: "off", "auto" or the list.
+  std::string describe() const {
+    if (!run) return "off";
+    if (automatic) return "auto";
+    std::string t;
+    for (double v : thresholds) {
+      std::string x = std::to_string(v);
+      x.erase(x.find_last_not_of('0') + 1);
+      if (!x.empty() && x.back() == '.') x.pop_back();
+      t += (t.empty() ? "" : ",") + x;
+    }
+    return t;
+  }
+};
+
 /// What a program adds to the run folder's run.json beyond ExperimentSettings
 /// (experiment/run_record.hpp). Entries are (name, JSON value) pairs.
 struct ProgramRecord {
@@ -126,6 +151,7 @@ struct ExperimentSettings {
   /// paper drops it every 50 of its ~1000 epochs, a schedule a few-epoch run cannot keep).
   int demo_drop_every = 0;
   TransferSettings transfer;
+  StoppingSettings stopping;
   ProgramRecord program;  ///< the program's own part of run.json (empty: a library caller's)
 
   int episode_length() const { return train.episode_length; }

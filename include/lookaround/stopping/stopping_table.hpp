@@ -60,6 +60,11 @@ inline double error_at(const evaluation::MethodResult& r, double glimpses) {
   return (1 - w) * p[lo - 1] + w * (lo < p.size() ? p[lo] : p[lo - 1]);
 }
 
+/// A threshold (x1000) as the tables print it: "inf" for +inf.
+inline std::string threshold_text(double v) {
+  return std::isinf(v) ? std::string("inf") : evaluation::format_number(v, "%g");
+}
+
 /// Everything the stopping table shows.
 struct StoppingReport {
   int budget = 0;  ///< T_max
@@ -92,7 +97,7 @@ inline std::string stopping_verdict(const StoppingReport& r) {
                   " x1000 after T_max = " + std::to_string(r.budget) + " glimpses. ";
   if (!w.empty()) {
     const StoppingPoint& p = r.points[w.front()];
-    return s + "Yes: stopping at threshold " + format_number(p.threshold, "%g") + " reaches " +
+    return s + "Yes: stopping at threshold " + threshold_text(p.threshold) + " reaches " +
            format_number(p.error) + " x1000 with " + format_number(p.glimpses) +
            " glimpses on average (" + std::to_string(w.size()) + " of " +
            std::to_string(r.points.size()) + " thresholds do).";
@@ -104,7 +109,7 @@ inline std::string stopping_verdict(const StoppingReport& r) {
   s += "No: no threshold reaches it with fewer than " + std::to_string(r.budget) + " mean glimpses";
   if (best)
     s += "; the lowest error with fewer is " + format_number(best->error) + " x1000 (threshold " +
-         format_number(best->threshold, "%g") + ", " + format_number(best->glimpses) +
+         threshold_text(best->threshold) + ", " + format_number(best->glimpses) +
          " glimpses), where fixed-T " + name + " has " +
          format_number(error_at(fixed, best->glimpses)) + " at the same mean budget";
   return s + ".";
@@ -138,7 +143,7 @@ inline std::string stopping_markdown(const StoppingReport& r) {
   for (std::size_t k = 0; k < r.fixed.size(); ++k) md += "---:|";
   md += "\n";
   for (const auto& p : r.points) {
-    md += "| " + format_number(p.threshold, "%g") + " | " + format_number(p.glimpses) + " | " +
+    md += "| " + threshold_text(p.threshold) + " | " + format_number(p.glimpses) + " | " +
           sem(p.glimpses_sem) + " | " + format_number(p.error) + " | " + sem(p.error_sem) + " |";
     for (const auto& f : r.fixed) cell(format_number(error_at(f.second, p.glimpses)));
     md += "\n";
@@ -176,7 +181,8 @@ inline std::string stopping_json(
        ",\n  \"thresholds\": [";
   for (std::size_t k = 0; k < r.points.size(); ++k) {
     const auto& p = r.points[k];
-    j += std::string(k ? "," : "") + "\n    {\"threshold\": " + json_number(p.threshold) +
+    j += std::string(k ? "," : "") + "\n    {\"threshold\": " +
+         (std::isinf(p.threshold) ? std::string("\"inf\"") : json_number(p.threshold)) +
          ", \"mean_glimpses\": " + json_number(p.glimpses) +
          ", \"mean_glimpses_sem\": " + json_number(p.glimpses_sem) +
          ", \"error\": " + json_number(p.error) + ", \"error_sem\": " + json_number(p.error_sem) +
