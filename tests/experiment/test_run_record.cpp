@@ -2,6 +2,7 @@
 // change a result is refused naming it (a result-neutral one is not), a folder without run.json
 // resumes with a warning, a malformed run.json is an error naming the file, and version() is
 // CMake's project version.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +64,17 @@ TEST_CASE("resuming with another setting is refused naming it, a result-neutral 
   auto neutral = s;  // --quiet and another place for the folder's name change no result
   neutral.train.progress = false;
   CHECK(experiment::check_resume(neutral).changes.empty());
+  // --stopping adds its own files after the evaluation: a finished run may be resumed with it.
+  auto stopping = s;
+  stopping.stopping.run = true;
+  stopping.stopping.thresholds = {4, 6.5};
+  CHECK(stopping.stopping.describe() == "4,6.5");
+  CHECK(experiment::check_resume(stopping).changes.empty());
+  const auto fields = experiment::settings_fields(stopping);
+  CHECK(std::count(fields.begin(), fields.end(),
+                   std::pair<std::string, std::string>{"stopping", "\"4,6.5\""}) == 1);
+  const auto off = experiment::settings_fields(s);  // off: run.json does not name it
+  CHECK(std::none_of(off.begin(), off.end(), [](const auto& f) { return f.first == "stopping"; }));
 
   auto lr = s;
   lr.train.lr = 1e-3;
