@@ -22,14 +22,15 @@
 namespace lookaround::experiment {
 
 /// --stopping auto: the fixed-T lookaround's mean error after each glimpse t = 2 .. T_max, then
-/// 0.9, 0.8 and 0.7 of its error at T_max (an estimate under the mean error at T_max can still
-/// stop easy episodes early), largest first, x1000.
+/// 0.9, 0.8, 0.7, 0.6 and 0.5 of its error at T_max (an estimate under the mean error at T_max
+/// still stops easy episodes early: on scenes the thresholds down to 0.7 all stopped too early
+/// to reach the fixed-T error), largest first, x1000.
 inline std::vector<double> automatic_thresholds(const evaluation::MethodResult& lookaround) {
   std::vector<double> t;
   const auto& p = lookaround.per_t;
   for (std::size_t k = 1; k < p.size(); ++k) t.push_back(p[k]);
   if (!p.empty())
-    for (double f : {0.9, 0.8, 0.7}) t.push_back(f * p.back());
+    for (double f : {0.9, 0.8, 0.7, 0.6, 0.5}) t.push_back(f * p.back());
   std::sort(t.begin(), t.end(), std::greater<>());
   t.erase(std::unique(t.begin(), t.end()), t.end());
   return t;
@@ -79,7 +80,7 @@ void run_stopping_stage(Ex& ex, const Dataset<G>& data, const ViewgridBatch<G, s
   report.points = stopping::summarize_stopping(episodes);
   report.thresholds_from =
       st.automatic ? "auto (the fixed-T lookaround's mean error after each glimpse t = 2 .. T_max, "
-                     "and 0.9, 0.8, 0.7 of it at T_max)"
+                     "and 0.9 to 0.5 of it at T_max)"
                    : "given (--stopping)";
   for (const std::string name : {"lookaround", "rnd-actions"})
     if (r.contains(name)) report.fixed.emplace_back(name, r.at(name));
