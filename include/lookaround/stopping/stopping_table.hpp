@@ -60,9 +60,10 @@ inline double error_at(const evaluation::MethodResult& r, double glimpses) {
   return (1 - w) * p[lo - 1] + w * (lo < p.size() ? p[lo] : p[lo - 1]);
 }
 
-/// A threshold (x1000) as the tables print it: "inf" for +inf.
+/// A threshold (x1000) as the tables print it, to 3 significant digits (stopping.json keeps
+/// every digit): "inf" for +inf.
 inline std::string threshold_text(double v) {
-  return std::isinf(v) ? std::string("inf") : evaluation::format_number(v, "%g");
+  return std::isinf(v) ? std::string("inf") : evaluation::format_number(v, "%.3g");
 }
 
 /// Everything the stopping table shows.
