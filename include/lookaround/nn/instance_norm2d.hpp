@@ -13,6 +13,7 @@
 
 #include "lookaround/core/random.hpp"
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/kernels/normalize_run.hpp"
 #include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
@@ -73,24 +74,11 @@ class InstanceNorm2d {
     const Eigen::Index n = x.rows();
     cache.xhat.resize(n, in_features());
     cache.inv_std.resize(n, channels_);
-    const double count = static_cast<double>(pixels_);
     for (Eigen::Index b = 0; b < n; ++b)
       for (int c = 0; c < channels_; ++c) {
         const S* in = x.data() + b * in_features() + c * pixels_;
         S* h = cache.xhat.data() + b * in_features() + c * pixels_;
-        // Two passes in double, as BatchNorm1d: parity with PyTorch holds at float.
-        double mean = 0;
-        for (Eigen::Index k = 0; k < pixels_; ++k) mean += static_cast<double>(in[k]);
-        mean /= count;
-        double ss = 0;
-        for (Eigen::Index k = 0; k < pixels_; ++k) {
-          const double d = static_cast<double>(in[k]) - mean;
-          ss += d * d;
-        }
-        const double inv_std = 1.0 / std::sqrt(ss / count + eps);
-        cache.inv_std(b, c) = static_cast<S>(inv_std);
-        for (Eigen::Index k = 0; k < pixels_; ++k)
-          h[k] = static_cast<S>((static_cast<double>(in[k]) - mean) * inv_std);
+        cache.inv_std(b, c) = static_cast<S>(kernels::normalize_run(in, pixels_, eps, h));
       }
     y.resize(n, in_features());
     for (Eigen::Index b = 0; b < n; ++b)

@@ -8,6 +8,7 @@
 
 #include "lookaround/core/random.hpp"
 #include "lookaround/nn/init.hpp"
+#include "lookaround/nn/kernels/normalize_run.hpp"
 #include "lookaround/nn/shape_checks.hpp"
 #include "lookaround/nn/tensor.hpp"
 
@@ -61,23 +62,11 @@ class LayerNorm {
   void forward(const Tensor<S>& x, Tensor<S>& y, Cache& cache) const {
     check_input_features(name_, x, features_);
     const Eigen::Index n = x.rows();
-    const double f = static_cast<double>(features_);
     cache.xhat.resize(n, features_);
     cache.inv_std.resize(n, 1);
     for (Eigen::Index b = 0; b < n; ++b) {
-      // Two passes in double, as BatchNorm1d: the float result then matches PyTorch's.
-      double mean = 0;
-      for (int j = 0; j < features_; ++j) mean += static_cast<double>(x(b, j));
-      mean /= f;
-      double ss = 0;
-      for (int j = 0; j < features_; ++j) {
-        const double d = static_cast<double>(x(b, j)) - mean;
-        ss += d * d;
-      }
-      const double inv_std = 1.0 / std::sqrt(ss / f + eps);  // biased variance, as PyTorch
-      cache.inv_std(b, 0) = static_cast<S>(inv_std);
-      for (int j = 0; j < features_; ++j)
-        cache.xhat(b, j) = static_cast<S>((static_cast<double>(x(b, j)) - mean) * inv_std);
+      cache.inv_std(b, 0) = static_cast<S>(kernels::normalize_run(
+          x.data() + b * features_, features_, eps, cache.xhat.data() + b * features_));
     }
     y = (cache.xhat.array().rowwise() * weight_.value.row(0).array()).matrix();
     y.rowwise() += bias_.value.row(0);
