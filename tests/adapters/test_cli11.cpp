@@ -190,6 +190,12 @@ TEST_CASE("cli11: a program's default t_sup gives way to a smaller --glimpses", 
   CHECK(parse("").demo_start == -1);  // unset stays unset: T - 1 when the stage starts
 }
 
+TEST_CASE("cli11: --model picks the completion model, 2019 unless given", "[cli11]") {
+  CHECK(parse("").completion_model == "2019");
+  CHECK(parse("--model mae").completion_model == "mae");
+  CHECK(error_of("--model vit") == "--model must be 2019 or mae, got 'vit'");
+}
+
 TEST_CASE("cli11: bad values name their flag", "[cli11]") {
   CHECK(error_of("--glimpses 1") == "--glimpses must lie in 2 to 64, got 1");
   CHECK(error_of("--demo-start 4") == "--demo-start must lie in 0 to T - 1 = 3, got 4");

@@ -151,6 +151,11 @@ TEST_CASE("an experiment trained for T = 3 evaluates 5 glimpses from the avg sta
   auto one = s;
   one.train.episode_length = 1;
   CHECK_THROWS_WITH(experiment::Experiment<XG>(one), Catch::Contains("must be >= 2, got 1"));
+  auto mae = s;  // the 2019 network's experiment refuses settings naming another model
+  mae.completion_model = "mae";
+  mae.eval_glimpses = 0;
+  CHECK_THROWS_WITH(experiment::Experiment<XG>(mae),
+                    Catch::Contains("completion model 'mae', this experiment trains '2019'"));
   CHECK_FALSE(std::filesystem::exists(dir));
   s.eval_glimpses = 5;
   experiment::Experiment<XG> ex(s);

@@ -76,6 +76,13 @@ TEST_CASE("resuming with another setting is refused naming it, a result-neutral 
   const auto off = experiment::settings_fields(s);  // off: run.json does not name it
   CHECK(std::none_of(off.begin(), off.end(), [](const auto& f) { return f.first == "stopping"; }));
 
+  // Another completion model is another experiment: a 2019 folder refuses an mae run.
+  auto mae = s;
+  mae.completion_model = "mae";
+  CHECK(std::none_of(off.begin(), off.end(),
+                     [](const auto& f) { return f.first == "completion_model"; }));
+  CHECK_THROWS_WITH(experiment::check_resume(mae), Catch::Contains("completion_model"));
+
   auto lr = s;
   lr.train.lr = 1e-3;
   lr.model.pole_prior = 2;

@@ -219,6 +219,9 @@ class ExperimentFlags {
           static_cast<std::size_t>(integer_in("gan-train", v("gan-train"), 0, 100000000));
     t.micro_batches = integer_in("micro-batches", v("micro-batches"), 0, t.batch_size);
     training::check_micro_batches(t);  // now, not when training starts
+    if (v("model") != "2019" && v("model") != "mae")
+      throw std::invalid_argument("--model must be 2019 or mae, got '" + v("model") + "'");
+    s.completion_model = v("model");
     if (given("stopping")) {
       const auto list = stopping::ThresholdList::parse(v("stopping"), "--stopping");
       s.stopping.run = true;
@@ -407,6 +410,10 @@ class ExperimentFlags {
            "the first glimpse whose estimated error is <= each threshold (x1000, e.g. 4,6,8; or "
            "auto: from the fixed-T lookaround's errors), T_max = the evaluation's glimpses; "
            "writes stopping.md, stopping.json, stopping.png (the paper's Discussion)");
+    option("model", f.completion_model,
+           "the completion model every method trains: 2019 (the paper's network) or mae (a "
+           "masked-autoencoder transformer with AME's attention-entropy glimpses as one more "
+           "row; docs/masked_completion_model.md)");
     flag("quiet", "no progress output");
     declared_ = true;
   }

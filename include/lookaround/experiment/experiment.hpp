@@ -24,11 +24,12 @@
 
 namespace lookaround::experiment {
 
-/// The paper's whole protocol on one geometry: train every method, evaluate, transfer, write the
-/// run folder.
-template <ViewgridGeometry G, ActionSpaceType A = paper_actions>
-class Experiment : public Stages<G, A> {
-  using Base = Stages<G, A>;
+/// The paper's whole protocol on one geometry and one completion model M: train every method,
+/// evaluate, transfer, write the run folder.
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions,
+          class M = model::LookAroundModel<G, A, float>>
+class Experiment : public Stages<G, A, M> {
+  using Base = Stages<G, A, M>;
   using Base::s_;
 
  public:

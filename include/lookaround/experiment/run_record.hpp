@@ -173,6 +173,8 @@ inline JsonFields settings_fields(const ExperimentSettings& s) {
   };
   // Only when on, so that run.json of a run without it is as before.
   if (s.stopping.run) f.emplace_back("stopping", text(s.stopping.describe()));
+  // Only another model's: a 2019 run's run.json (and its resume) stays as before.
+  if (s.completion_model != "2019") f.emplace_back("completion_model", text(s.completion_model));
   for (const auto& [name, value] : s.program.data) f.emplace_back("data." + name, value);
   return f;
 }

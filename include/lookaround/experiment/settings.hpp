@@ -137,6 +137,10 @@ struct ExperimentSettings {
   training::TrainOptions train = paper_phase2();
   /// The network's switches (e.g. what ACT sees), shared by every model of the run.
   model::ModelOptions model;
+  /// Which completion model every row trains: "2019" (the paper's network,
+  /// model::LookAroundModel) or "mae" (model::MaskedCompletionModel, the masked-autoencoder
+  /// rival). The program instantiates the Experiment for it; Experiment checks they agree.
+  std::string completion_model = "2019";
   int one_view_epochs = 12;
   double one_view_lr = 1e-3;
   int rnd_epochs = 5;

@@ -25,12 +25,24 @@
 
 namespace lookaround::experiment {
 
+/// The name ExperimentSettings::completion_model gives model type M: its
+/// `completion_model_name`, else "2019" (the paper's network).
+template <class M>
+std::string completion_model_name() {
+  if constexpr (requires { M::completion_model_name; })
+    return std::string(M::completion_model_name);
+  else
+    return "2019";
+}
+
 /// What every stage of an Experiment shares: the settings, the one-view model (every phase-2
-/// model starts from it), the branch point, the curves, the wall times and run.json.
-template <ViewgridGeometry G, ActionSpaceType A = paper_actions>
+/// model starts from it), the branch point, the curves, the wall times and run.json. M: the
+/// completion model every row trains (the 2019 network, or model::MaskedCompletionModel).
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions,
+          class M = model::LookAroundModel<G, A, float>>
 class Stages {
  public:
-  using Model = model::LookAroundModel<G, A, float>;
+  using Model = M;
 
   /// Weights the one-view stage starts from instead of its random draw (e.g. a checkpoint or
   /// another format's file); settings.init_from sets a native checkpoint's.
@@ -112,6 +124,10 @@ class Stages {
                                   std::to_string(s_.episode_length()) + ", got " +
                                   std::to_string(s_.eval_glimpses));
     training::check_options<G>(s_.train);
+    if (s_.completion_model != completion_model_name<M>())
+      throw std::invalid_argument("Experiment: the settings name the completion model '" +
+                                  s_.completion_model + "', this experiment trains '" +
+                                  completion_model_name<M>() + "'");
     resume_ = check_resume(s_);  // a folder made with other settings: refused before any work
     fs::create_directories(s_.out);
     if (!s_.init_from.empty())
