@@ -22,6 +22,7 @@
 #include "lookaround/geometry/geometry.hpp"
 #include "lookaround/io/image.hpp"
 #include "lookaround/io/json.hpp"
+#include "lookaround/model/completion_model.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/model/model_io.hpp"
 #include "lookaround/objects/object_dataset.hpp"

@@ -18,3 +18,5 @@ lookaround_compile_fail(bad_non_square LOOKAROUND_BAD_NON_SQUARE "views must be 
 lookaround_compile_fail(bad_even_actions LOOKAROUND_BAD_EVEN_ACTIONS "must be odd")
 lookaround_compile_fail(bad_geometry_concept LOOKAROUND_BAD_GEOMETRY_CONCEPT
   "constraints not satisfied")
+lookaround_compile_fail(bad_completion_model LOOKAROUND_BAD_COMPLETION_MODEL
+  "M must satisfy lookaround::model::CompletionModel")

@@ -14,6 +14,12 @@ int main() {
   struct NotAGeometry {};
   lookaround::ViewgridBatch<NotAGeometry, float> b;
   return static_cast<int>(b.size());
+#elif defined(LOOKAROUND_BAD_COMPLETION_MODEL)
+  struct NotAModel {};
+  lookaround::rollout::Rollout<lookaround::Geometry<2, 4, 8, 8, 1>, lookaround::paper_actions,
+                               float, NotAModel>
+      r;
+  return r.length;
 #else
   return 0;
 #endif

@@ -10,17 +10,24 @@
 #include <utility>
 
 #include "lookaround/env/look_around_env.hpp"
+#include "lookaround/model/completion_model.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/model/model_io.hpp"
 #include "lookaround/nn/categorical.hpp"
 
 namespace lookaround {
 
-/// A trained look-around policy for deployment: glimpse and motion in, next motion out.
-template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float>
+/// A trained look-around policy for deployment: glimpse and motion in, next motion out. M: any
+/// model::CompletionModel of the geometry, actions and scalar (default: the 2019 model).
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float,
+          class M = model::LookAroundModel<G, A, S>>
 class Agent {
  public:
-  using Model = model::LookAroundModel<G, A, S>;
+  static_assert(model::CompletionModel<M>,
+                "Agent: M must satisfy lookaround::model::CompletionModel");
+  static_assert(!model::CompletionModel<M> || model::CompletionModelOf<M, G, A, S>,
+                "Agent: the model's geometry, actions and Scalar must be the agent's");
+  using Model = M;
   using Tensor = nn::Tensor<S>;
 
   /// Loads a checkpoint written by the trainer (any of its checkpoints).

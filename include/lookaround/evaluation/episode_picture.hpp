@@ -44,14 +44,12 @@ struct EpisodeRecord {
 
 /// Runs one episode per (item, start) pair and records it (same protocol as the evaluator:
 /// evaluation mode, seen views pasted in when options.memorize).
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-std::vector<EpisodeRecord<G>> record_episodes(model::LookAroundModel<G, A, S>& model,
-                                              const ViewgridBatch<G, std::uint8_t>& viewgrids,
-                                              std::span<const std::size_t> items,
-                                              std::span<const GridPosition> starts,
-                                              const std::array<double, G::channels>& mean,
-                                              Policy&& policy,
-                                              const EvaluationOptions& options = {}) {
+template <model::CompletionModel M, class Policy, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+std::vector<EpisodeRecord<G>> record_episodes(
+    M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids, std::span<const std::size_t> items,
+    std::span<const GridPosition> starts, const std::array<double, G::channels>& mean,
+    Policy&& policy, const EvaluationOptions& options = {}) {
   using Env = LookAroundEnv<G, A, S>;
   static_assert(policies::ExplorationPolicy<std::remove_cvref_t<Policy>, Env, S>,
                 "record_episodes: the policy must satisfy ExplorationPolicy");
@@ -73,7 +71,7 @@ std::vector<EpisodeRecord<G>> record_episodes(model::LookAroundModel<G, A, S>& m
   env.reset(starts);  // checks the start views
   model.set_training(false);
   Rng rng(options.seed);
-  rollout::Rollout<G, A, S> episode;
+  rollout::Rollout<G, A, S, M> episode;
   const int T = options.episode_length;
   rollout::RolloutOptions ro;
   ro.glimpses = T;

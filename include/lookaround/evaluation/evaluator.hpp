@@ -53,10 +53,10 @@ struct EvaluationOptions {
 /// Every episode's error after each glimpse: viewgrid v of `viewgrids` from start slot s of
 /// options.starts (every: view s = e * M + a; otherwise start_view_list's s-th), with `mean` the
 /// per-channel mean the model's inputs are centred with. Leaves the model in evaluation mode. Any
-/// policies::ExplorationPolicy plugs in.
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
-                              const ViewgridBatch<G, std::uint8_t>& viewgrids,
+/// policies::ExplorationPolicy plugs in, and any model::CompletionModel.
+template <model::CompletionModel M, class Policy, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+EpisodeErrors evaluate_errors(M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids,
                               const std::array<double, G::channels>& mean, Policy&& policy,
                               const EvaluationOptions& options = {}) {
   using Env = LookAroundEnv<G, A, S>;
@@ -78,7 +78,7 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
   EpisodeErrors errors(n, per, T);
   model.set_training(false);
   Rng rng(options.seed);
-  rollout::Rollout<G, A, S> episode;
+  rollout::Rollout<G, A, S, M> episode;
   rollout::RolloutOptions ro;
   ro.glimpses = T;
   ro.memorize = options.memorize;
@@ -149,18 +149,17 @@ EpisodeErrors evaluate_errors(model::LookAroundModel<G, A, S>& model,
 }
 
 /// The summary (x 1000) of evaluate_errors.
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-MethodResult evaluate(model::LookAroundModel<G, A, S>& model,
-                      const ViewgridBatch<G, std::uint8_t>& viewgrids,
+template <model::CompletionModel M, class Policy, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+MethodResult evaluate(M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids,
                       const std::array<double, G::channels>& mean, Policy&& policy,
                       const EvaluationOptions& options = {}) {
   return summarize(evaluate_errors(model, viewgrids, mean, std::forward<Policy>(policy), options));
 }
 
 /// The `one-view` result: the same protocol with T = 1 (no motion, so no policy).
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-MethodResult evaluate_one_view(model::LookAroundModel<G, A, S>& model,
-                               const ViewgridBatch<G, std::uint8_t>& viewgrids,
+template <model::CompletionModel M, ViewgridGeometry G = typename M::geometry>
+MethodResult evaluate_one_view(M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids,
                                const std::array<double, G::channels>& mean,
                                EvaluationOptions options = {}) {
   options.episode_length = 1;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "lookaround/model/checkpoint.hpp"
+#include "lookaround/model/completion_model.hpp"
 #include "lookaround/model/look_around_model.hpp"
 
 namespace lookaround::model {
@@ -108,12 +109,13 @@ void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::st
 }
 
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
+/// Any CompletionModel's: its parameters' names tell the models apart.
+template <CompletionModel M, class S = typename M::Scalar>
+Checkpoint<S> weights_checkpoint(const M& model) {
   Checkpoint<S> ck;
-  ck.shape = checkpoint_shape<G, A, S>();
+  ck.shape = checkpoint_shape<typename M::geometry, typename M::actions, S>();
   store_variant(model.options(), ck);
-  auto& m = const_cast<LookAroundModel<G, A, S>&>(model);  // the lists are read, not changed
+  auto& m = const_cast<M&>(model);  // the lists are read, not changed
   store_tensors(m.parameters(), ck);
   store_tensors(m.buffers(), ck);
   return ck;
@@ -121,9 +123,10 @@ Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
 
 /// Loads the parameters and buffers of any checkpoint written for this geometry and actions
 /// (the trainer's, or save_weights'); returns the checkpoint for its metadata.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-Checkpoint<S> load_weights(LookAroundModel<G, A, S>& model, const std::filesystem::path& path) {
-  auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
+template <CompletionModel M, class S = typename M::Scalar>
+Checkpoint<S> load_weights(M& model, const std::filesystem::path& path) {
+  auto ck =
+      load_checkpoint<S>(path, checkpoint_shape<typename M::geometry, typename M::actions, S>());
   check_variant(model.options(), ck, "checkpoint " + path.string());
   restore_tensors(model.parameters(), ck);
   restore_tensors(model.buffers(), ck);

@@ -19,6 +19,9 @@ struct Choice {
   const nn::Tensor<S>* logits;  ///< the model's ACT logits at this glimpse, or null
   int t;                        ///< glimpses taken so far minus one
   int episode_length;           ///< T
+  /// The model's score of every view after this glimpse, (batch, N*M) in the agent's frame
+  /// (model::HasViewScores), or null: the model has none or this glimpse did not decode.
+  const nn::Tensor<S>* view_scores = nullptr;
 };
 
 /// A policy provides

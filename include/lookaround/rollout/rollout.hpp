@@ -12,6 +12,7 @@
 
 #include "lookaround/core/stop.hpp"
 #include "lookaround/env/look_around_env.hpp"
+#include "lookaround/model/completion_model.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/nn/mse_loss.hpp"
 #include "lookaround/policies/exploration_policy.hpp"
@@ -51,10 +52,15 @@ struct RolloutOptions {
   double eager_reconstruction_weight = 0;
 };
 
-/// T glimpses of a batch of episodes through one model under any policy.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
+/// T glimpses of a batch of episodes through one model under any policy. M: any
+/// model::CompletionModel of the same geometry, actions and scalar (default: the 2019 model).
+template <ViewgridGeometry G, ActionSpaceType A, class S, class M = model::LookAroundModel<G, A, S>>
 struct Rollout {
-  using Model = model::LookAroundModel<G, A, S>;
+  static_assert(model::CompletionModel<M>,
+                "Rollout: M must satisfy lookaround::model::CompletionModel");
+  static_assert(!model::CompletionModel<M> || model::CompletionModelOf<M, G, A, S>,
+                "Rollout: the model's geometry, actions and Scalar must be the rollout's");
+  using Model = M;
   using Env = LookAroundEnv<G, A, S>;
   using Tensor = nn::Tensor<S>;
 
@@ -172,7 +178,11 @@ struct Rollout {
         if (o.random_motion) {
           for (int& a : act) a = uniform_int(rng, A::size);
         } else {
-          const policies::Choice<Env, S> choice{env, heads ? &c.logits : nullptr, t, T};
+          // A model's view scores reach the policy when this glimpse decoded (none: null).
+          const Tensor* scores = nullptr;
+          if constexpr (model::HasViewScores<M>)
+            if (decode) scores = &c.view_scores;
+          const policies::Choice<Env, S> choice{env, heads ? &c.logits : nullptr, t, T, scores};
           policy.choose(choice, act, rng);
           from_model[k] = Policy::learned;
         }

@@ -56,9 +56,8 @@ std::uint64_t fingerprint(const ViewgridBatch<G, std::uint8_t>& viewgrids) {
 }
 
 /// Fingerprint of a model's parameters and buffers (names, shapes, values) and the input mean.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-std::uint64_t fingerprint(model::LookAroundModel<G, A, S>& model,
-                          const std::array<double, G::channels>& mean) {
+template <model::CompletionModel M, class S = typename M::Scalar>
+std::uint64_t fingerprint(M& model, const std::array<double, M::geometry::channels>& mean) {
   Fingerprint f;
   f.u64(sizeof(S));
   for (const auto& list : {model.parameters(), model.buffers()})
@@ -199,8 +198,8 @@ OneViewTables<G> load_one_view_tables(const std::filesystem::path& path,
 /// options.communicator, every process makes this call: rank 0 decides whether the cache is
 /// there (one answer for all, even while it writes one), then every process loads it (the
 /// folder is shared) or they compute the tables together and rank 0 alone writes the file.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-OneViewTables<G> load_or_compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
+template <model::CompletionModel M, ViewgridGeometry G = typename M::geometry>
+OneViewTables<G> load_or_compute_one_view_tables(M& model,
                                                  const std::filesystem::path& dataset_path,
                                                  const std::string& split,
                                                  const ViewgridBatch<G, std::uint8_t>& viewgrids,

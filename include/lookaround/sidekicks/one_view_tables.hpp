@@ -17,6 +17,7 @@
 #include "lookaround/core/communicator.hpp"
 #include "lookaround/core/parallel.hpp"
 #include "lookaround/core/piece_buffer.hpp"
+#include "lookaround/model/completion_model.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/training/progress.hpp"
 #include "lookaround/viewgrid/transforms.hpp"
@@ -124,9 +125,9 @@ struct OneViewOptions {
 namespace detail {
 /// The errors of viewgrids [lo, hi) into out ([item - lo][from i][view j]), from one forward
 /// pass: every row's arithmetic depends only on the chunk, never on the process computing it.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-void one_view_chunk(model::LookAroundModel<G, A, S>& model,
-                    const ViewgridBatch<G, std::uint8_t>& viewgrids,
+template <model::CompletionModel M, ViewgridGeometry G = typename M::geometry,
+          class S = typename M::Scalar>
+void one_view_chunk(M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids,
                     const std::array<double, G::channels>& mean, std::size_t lo, std::size_t hi,
                     float* out) {
   constexpr int V = G::views;
@@ -146,7 +147,7 @@ void one_view_chunk(model::LookAroundModel<G, A, S>& model,
       for (int p = 0; p < G::view_size; ++p) views(r, p) = v[p];
       proprio(r, 2) = static_cast<S>(known_elevation ? i / G::azimuths : 0);
     }
-  typename model::LookAroundModel<G, A, S>::StepCache cache;
+  typename M::StepCache cache;
   model.step(views, proprio, 0, model.zero_state(rows), cache, {true, false, false});
   const nn::Tensor<S>& pred = cache.prediction;
   // Row (k, i) predicts in view i's agent frame: absolute view (e, a) sits at agent azimuth
@@ -180,9 +181,9 @@ void one_view_chunk(model::LookAroundModel<G, A, S>& model,
 /// every view of every viewgrid, batched over viewgrids x views, and measures every view of
 /// every reconstruction. `mean` is the training split's per-channel mean the model was trained
 /// with. Leaves the model in evaluation mode.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-OneViewTables<G> compute_one_view_tables(model::LookAroundModel<G, A, S>& model,
-                                         const ViewgridBatch<G, std::uint8_t>& viewgrids,
+template <model::CompletionModel M, ViewgridGeometry G = typename M::geometry,
+          class S = typename M::Scalar>
+OneViewTables<G> compute_one_view_tables(M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids,
                                          const std::array<double, G::channels>& mean,
                                          const OneViewOptions& o = {}) {
   constexpr std::size_t VV = std::size_t{G::views} * G::views;

@@ -14,6 +14,7 @@
 
 #include "lookaround/env/look_around_env.hpp"
 #include "lookaround/evaluation/start_views.hpp"
+#include "lookaround/model/completion_model.hpp"
 #include "lookaround/model/look_around_model.hpp"
 #include "lookaround/nn/mse_loss.hpp"
 #include "lookaround/policies/exploration_policy.hpp"
@@ -58,11 +59,10 @@ struct BatchEpisodes {
 /// until its last episode stops; what follows an episode's stop belongs to no episode and is
 /// never read: its record (episode_of) ends at the stop. `features`, when given, receives every
 /// glimpse's error_features row (glimpse-major: rows t * batch + item) for fitting.
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-void run_batch(model::LookAroundModel<G, A, S>& model, const ErrorHead<S>* head,
-               LookAroundEnv<G, A, S>& env, Policy& policy, Rng& rng, int budget,
-               const std::vector<double>& thresholds, BatchEpisodes& out, bool memorize = true,
-               nn::Tensor<S>* features = nullptr) {
+template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy, model::CompletionModel M>
+void run_batch(M& model, const ErrorHead<S>* head, LookAroundEnv<G, A, S>& env, Policy& policy,
+               Rng& rng, int budget, const std::vector<double>& thresholds, BatchEpisodes& out,
+               bool memorize = true, nn::Tensor<S>* features = nullptr) {
   using Tensor = nn::Tensor<S>;
   static_assert(policies::ExplorationPolicy<Policy, LookAroundEnv<G, A, S>, S>,
                 "run_batch: the policy must satisfy lookaround::policies::ExplorationPolicy");
@@ -83,7 +83,7 @@ void run_batch(model::LookAroundModel<G, A, S>& model, const ErrorHead<S>* head,
   out.stops.assign(thresholds.size(), std::vector<int>(B, 0));
   Tensor targets(rows, G::grid_size), views(rows, G::view_size), proprio, x, y;
   env.targets(targets.data());
-  typename model::LookAroundModel<G, A, S>::StepCache caches[2];
+  typename M::StepCache caches[2];
   const auto zero = model.zero_state(rows);
   std::vector<int> act(B, 0);
   if (features) features->resize(0, 0);
@@ -120,8 +120,10 @@ void run_batch(model::LookAroundModel<G, A, S>& model, const ErrorHead<S>* head,
     }
     // Every episode has stopped: the batch ends, no motion and no glimpse follow.
     if (last || (!thresholds.empty() && open == 0)) break;
+    const Tensor* scores = nullptr;  // every glimpse decodes: the model's view scores, if any
+    if constexpr (model::HasViewScores<M>) scores = &c.view_scores;
     const policies::Choice<LookAroundEnv<G, A, S>, S> choice{env, logits ? &c.logits : nullptr, t,
-                                                             budget};
+                                                             budget, scores};
     policy.choose(choice, std::span<int>(act), rng);
     for (std::size_t i = 0; i < B; ++i) out.actions[i].push_back(act[i]);
     env.step(act);
@@ -176,8 +178,9 @@ struct StoppingEpisodes {
 /// Every (viewgrid, start) episode of `viewgrids` under the evaluation's protocol, stopped by
 /// `head` at each of `thresholds` (MSE units; one run serves them all, since an episode moves
 /// the same whatever stops it later).
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-StoppingEpisodes evaluate_stopping(model::LookAroundModel<G, A, S>& model, const ErrorHead<S>& head,
+template <model::CompletionModel M, class Policy, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+StoppingEpisodes evaluate_stopping(M& model, const ErrorHead<S>& head,
                                    const ViewgridBatch<G, std::uint8_t>& viewgrids,
                                    const std::array<double, G::channels>& mean, Policy policy,
                                    const std::vector<double>& thresholds,
@@ -228,9 +231,9 @@ struct ErrorSamples {
 /// The episodes the error head learns from: each of `viewgrids` explored by the frozen agent
 /// (`policy`) from `episodes_per_viewgrid` random start views for the whole budget, every
 /// glimpse a sample. Draws from `rng` alone (the run's other streams are untouched).
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-ErrorSamples<S> collect_error_samples(model::LookAroundModel<G, A, S>& model,
-                                      const ViewgridBatch<G, std::uint8_t>& viewgrids,
+template <model::CompletionModel M, class Policy, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+ErrorSamples<S> collect_error_samples(M& model, const ViewgridBatch<G, std::uint8_t>& viewgrids,
                                       const std::array<double, G::channels>& mean, Policy policy,
                                       int budget, int episodes_per_viewgrid, Rng& rng,
                                       std::size_t batch_size = 64, bool memorize = true) {
@@ -243,7 +246,7 @@ ErrorSamples<S> collect_error_samples(model::LookAroundModel<G, A, S>& model,
   model.set_training(false);
   ErrorSamples<S> out;
   const Eigen::Index total = static_cast<Eigen::Index>(work.size()) * budget;
-  out.features.resize(total, error_feature_width<model::LookAroundModel<G, A, S>>);
+  out.features.resize(total, error_feature_width<M>);
   out.log_errors.resize(total, 1);
   Eigen::Index row = 0;
   ViewgridBatch<G, S> batch;

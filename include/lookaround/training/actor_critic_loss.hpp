@@ -157,9 +157,9 @@ std::vector<nn::Tensor<S>> advantages(const std::vector<nn::Tensor<S>>& reward,
 /// b_t per transition under Advantage::average. An eager rollout
 /// (RolloutOptions::eager_reconstruction_weight = lambda_rec) has run DECODE's backward already
 /// and left its part in the gradients, which must not be zeroed between the run and this call.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-LossStats backpropagate(model::LookAroundModel<G, A, S>& model, const rollout::Rollout<G, A, S>& ep,
-                        const LossOptions& o, std::span<const double> baseline = {}) {
+template <ViewgridGeometry G, ActionSpaceType A, class S, model::CompletionModel M>
+LossStats backpropagate(M& model, const rollout::Rollout<G, A, S, M>& ep, const LossOptions& o,
+                        std::span<const double> baseline = {}) {
   using Tensor = nn::Tensor<S>;
   const int T = ep.length;
   const Eigen::Index B = ep.targets.rows();

@@ -37,13 +37,18 @@ struct EpochRecord {
   double loss = 0, train_error = 0, entropy = 0, val_error = 0, seconds = 0;
 };
 
-/// Epochs of batched episodes with Adam, validation, checkpoints, metrics and progress.
+/// Epochs of batched episodes with Adam, validation, checkpoints, metrics and progress. M: any
+/// model::CompletionModel of the geometry, actions and scalar (default: the 2019 model).
 template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float,
           class Explore = policies::LearnedPolicy, class Reward = NoRewardShaping,
-          class Imitate = NoImitation>
+          class Imitate = NoImitation, class M = model::LookAroundModel<G, A, S>>
 class Trainer {
  public:
-  using Model = model::LookAroundModel<G, A, S>;
+  static_assert(model::CompletionModel<M>,
+                "Trainer: M must satisfy lookaround::model::CompletionModel");
+  static_assert(!model::CompletionModel<M> || model::CompletionModelOf<M, G, A, S>,
+                "Trainer: the model's geometry, actions and Scalar must be the trainer's");
+  using Model = M;
   using Env = LookAroundEnv<G, A, S>;
   static_assert(policies::ExplorationPolicy<Explore, Env, S>,
                 "Trainer: Explore must satisfy lookaround::policies::ExplorationPolicy");
@@ -342,7 +347,7 @@ class Trainer {
   std::optional<optim::Adam<S>> adam_;
   std::array<double, G::channels> mean_{};
   ViewgridBatch<G, S> batch_;
-  rollout::Rollout<G, A, S> episode_;
+  rollout::Rollout<G, A, S, M> episode_;
   std::vector<EpochRecord> history_;
   int epochs_done_ = 0, best_epoch_ = 0;
   long iterations_ = 0;
@@ -350,15 +355,18 @@ class Trainer {
   RewardBaseline baseline_;
 };
 
-// Trainer t(model, options[, explore[, reward, imitate]]) deduces geometry, actions, scalar and
-// hooks from its arguments.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-Trainer(model::LookAroundModel<G, A, S>&, TrainOptions) -> Trainer<G, A, S>;
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Explore>
-Trainer(model::LookAroundModel<G, A, S>&, TrainOptions, Explore) -> Trainer<G, A, S, Explore>;
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Explore, class Reward,
-          class Imitate>
-Trainer(model::LookAroundModel<G, A, S>&, TrainOptions, Explore, Reward, Imitate)
-    -> Trainer<G, A, S, Explore, Reward, Imitate>;
+// Trainer t(model, options[, explore[, reward, imitate]]) deduces the model, its geometry,
+// actions and scalar, and the hooks from its arguments (the 2019 model's Trainer<G, A, S, ...>).
+template <model::CompletionModel M>
+Trainer(M&, TrainOptions) -> Trainer<typename M::geometry, typename M::actions, typename M::Scalar,
+                                     policies::LearnedPolicy, NoRewardShaping, NoImitation, M>;
+template <model::CompletionModel M, class Explore>
+Trainer(M&, TrainOptions, Explore)
+    -> Trainer<typename M::geometry, typename M::actions, typename M::Scalar, Explore,
+               NoRewardShaping, NoImitation, M>;
+template <model::CompletionModel M, class Explore, class Reward, class Imitate>
+Trainer(M&, TrainOptions, Explore, Reward, Imitate)
+    -> Trainer<typename M::geometry, typename M::actions, typename M::Scalar, Explore, Reward,
+               Imitate, M>;
 
 }  // namespace lookaround::training

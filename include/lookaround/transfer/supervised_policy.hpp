@@ -9,6 +9,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "lookaround/core/shuffle.hpp"
@@ -38,19 +39,19 @@ struct SupervisedOptions {
 };
 
 /// The reward after the last glimpse, one per item: (batch, 1).
-template <ViewgridGeometry G, ActionSpaceType A, class S>
+template <ViewgridGeometry G, ActionSpaceType A, class S, class M = model::LookAroundModel<G, A, S>>
 using EpisodeReward = std::function<nn::Tensor<S>(
-    const rollout::Rollout<G, A, S>&, LookAroundEnv<G, A, S>&, std::span<const std::size_t>)>;
+    const rollout::Rollout<G, A, S, M>&, LookAroundEnv<G, A, S>&, std::span<const std::size_t>)>;
 
 /// -loss of model A's head of task k after T glimpses, on the items' labels in `split`. The
 /// episode's state is model A's (the policy model is a copy of model A's trunk).
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-EpisodeReward<G, A, S> task_reward(TaskModel<G, A, S>& task, std::size_t k,
-                                   const DatasetSplit<G>& split, int T) {
+template <ViewgridGeometry G, ActionSpaceType A, class S, class M>
+EpisodeReward<G, A, S, M> task_reward(TaskModel<G, A, S, M>& task, std::size_t k,
+                                      const DatasetSplit<G>& split, int T) {
   const TaskSpec spec = task.tasks().at(k);
   const std::vector<float>& labels = split.label(spec.label);
-  return [&task, k, spec, &labels, T](const rollout::Rollout<G, A, S>& ep, LookAroundEnv<G, A, S>&,
-                                      std::span<const std::size_t> items) {
+  return [&task, k, spec, &labels, T](const rollout::Rollout<G, A, S, M>& ep,
+                                      LookAroundEnv<G, A, S>&, std::span<const std::size_t> items) {
     nn::Tensor<S> out;
     task.outputs(k, T, ep.state(T - 1), out);
     std::vector<float> y;
@@ -61,9 +62,9 @@ EpisodeReward<G, A, S> task_reward(TaskModel<G, A, S>& task, std::size_t k,
 
 /// -(mean pose error in degrees, azimuth + elevation) / 180 of the policy model's own
 /// reconstruction after the last glimpse, seen views pasted in (needs decode_last).
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-EpisodeReward<G, A, S> pose_reward() {
-  return [](const rollout::Rollout<G, A, S>& ep, LookAroundEnv<G, A, S>& env,
+template <ViewgridGeometry G, ActionSpaceType A, class S, class M = model::LookAroundModel<G, A, S>>
+EpisodeReward<G, A, S, M> pose_reward() {
+  return [](const rollout::Rollout<G, A, S, M>& ep, LookAroundEnv<G, A, S>& env,
             std::span<const std::size_t>) {
     nn::Tensor<S> rec = ep.steps.back().prediction, truth;
     rollout::paste_seen_views(env, rec);
@@ -82,12 +83,11 @@ EpisodeReward<G, A, S> pose_reward() {
 /// mode so the state matches model A's) with REINFORCE on `reward`, the critic as baseline.
 /// Returns the mean reward of every iteration. `decode_last`: the reward reads the model's
 /// reconstruction.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-std::vector<double> train_supervised_policy(model::LookAroundModel<G, A, S>& policy_model,
-                                            const DatasetSplit<G>& train,
-                                            const std::array<double, G::channels>& mean,
-                                            const EpisodeReward<G, A, S>& reward, bool decode_last,
-                                            const SupervisedOptions& o) {
+template <ViewgridGeometry G, ActionSpaceType A, class S, model::CompletionModel M>
+std::vector<double> train_supervised_policy(
+    M& policy_model, const DatasetSplit<G>& train, const std::array<double, G::channels>& mean,
+    const std::type_identity_t<EpisodeReward<G, A, S, M>>& reward, bool decode_last,
+    const SupervisedOptions& o) {
   using Env = LookAroundEnv<G, A, S>;
   using Tensor = nn::Tensor<S>;
   using model::Part;
@@ -107,7 +107,7 @@ std::vector<double> train_supervised_policy(model::LookAroundModel<G, A, S>& pol
   optim::Adam<S> adam(params, o.lr);
   Rng rng(o.seed);
   policies::LearnedPolicy sample;  // sampled motions while training
-  rollout::Rollout<G, A, S> ep;
+  rollout::Rollout<G, A, S, M> ep;
   rollout::RolloutOptions ro;
   ro.glimpses = T;
   ro.decode = decode_last ? rollout::Decode::last_step : rollout::Decode::never;

@@ -32,9 +32,9 @@ struct CollectedStates {
 
 /// Runs `episodes_per_item` random-motion episodes (random start views) from every item of
 /// `split` through `trunk` in evaluation mode and keeps h after every glimpse.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-CollectedStates<S> collect_states(model::LookAroundModel<G, A, S>& trunk,
-                                  const DatasetSplit<G>& split,
+template <model::CompletionModel M, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+CollectedStates<S> collect_states(M& trunk, const DatasetSplit<G>& split,
                                   const std::array<double, G::channels>& mean, int T,
                                   std::size_t episodes_per_item, std::uint64_t seed,
                                   std::size_t batch_size = 64) {
@@ -44,15 +44,14 @@ CollectedStates<S> collect_states(model::LookAroundModel<G, A, S>& trunk,
   trunk.set_training(false);
   Rng rng(seed);
   policies::RandomPolicy random;
-  rollout::Rollout<G, A, S> ep;
+  rollout::Rollout<G, A, S, M> ep;
   rollout::RolloutOptions ro;
   ro.glimpses = T;
   ro.decode = rollout::Decode::never;
   ro.errors = false;
   CollectedStates<S> out;
   const std::size_t n = split.size() * episodes_per_item;
-  out.h.assign(static_cast<std::size_t>(T), nn::Tensor<S>(static_cast<Eigen::Index>(n),
-                                                          model::LookAroundModel<G, A, S>::hidden));
+  out.h.assign(static_cast<std::size_t>(T), nn::Tensor<S>(static_cast<Eigen::Index>(n), M::hidden));
   for (std::size_t lo = 0; lo < n; lo += batch_size) {
     const std::size_t hi = std::min(n, lo + batch_size);
     std::vector<std::size_t> items;
@@ -82,10 +81,15 @@ struct HeadTrainingOptions {
 };
 
 /// The paper's model A: task heads on a look-around trunk.
-template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float>
+template <ViewgridGeometry G, ActionSpaceType A = paper_actions, class S = float,
+          class M = model::LookAroundModel<G, A, S>>
 class TaskModel {
  public:
-  using Model = model::LookAroundModel<G, A, S>;
+  static_assert(model::CompletionModel<M>,
+                "TaskModel: M must satisfy lookaround::model::CompletionModel");
+  static_assert(!model::CompletionModel<M> || model::CompletionModelOf<M, G, A, S>,
+                "TaskModel: the trunk's geometry, actions and Scalar must be the task model's");
+  using Model = M;
   using Tensor = nn::Tensor<S>;
 
   /// `trunk` (not owned, must outlive this) is the random-motion model whose state the heads

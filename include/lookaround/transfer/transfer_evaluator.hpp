@@ -71,9 +71,10 @@ inline double task_score(const TaskSpec& task, std::span<const float> predicted,
 /// Runs the harness. `task` may be null (pose only); its heads for options.episode_length
 /// glimpses predict every task whose label the test split has. Leaves the models in evaluation
 /// mode.
-template <ViewgridGeometry G, ActionSpaceType A, class S, class Policy>
-TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&& policy,
-                                 std::type_identity_t<TaskModel<G, A, S>>* task,
+template <model::CompletionModel M, class Policy, ViewgridGeometry G = typename M::geometry,
+          ActionSpaceType A = typename M::actions, class S = typename M::Scalar>
+TransferScores evaluate_transfer(M& agent, Policy&& policy,
+                                 std::type_identity_t<TaskModel<G, A, S, M>>* task,
                                  const DatasetSplit<G>& test,
                                  const std::array<double, G::channels>& mean,
                                  const TransferOptions& o = {}) {
@@ -98,8 +99,8 @@ TransferScores evaluate_transfer(model::LookAroundModel<G, A, S>& agent, Policy&
   agent.set_training(false);
   if (task) task->trunk().set_training(false);
   Rng rng(o.seed);
-  model::LookAroundModel<G, A, S>* trunk = task ? &task->trunk() : &agent;
-  rollout::Rollout<G, A, S> ep;
+  M* trunk = task ? &task->trunk() : &agent;
+  rollout::Rollout<G, A, S, M> ep;
   ep.observer = trunk == &agent ? nullptr : trunk;  // model A's trunk sees the same glimpses
   rollout::RolloutOptions ro;
   ro.glimpses = T;
