@@ -93,6 +93,11 @@ struct ScoreRecorder {
   }
 };
 
+// The same, declaring that it reads them: Rollout decodes for it whatever the options say.
+struct NeedsScores : ScoreRecorder {
+  static constexpr bool needs_view_scores = true;
+};
+
 struct CmFixture {
   Dataset<CmG> data = testing::scene_splits<CmG>(16, 8, 3);
   ViewgridBatch<CmG, double> batch = preprocess<double>(data.train.viewgrids, data.mean());
@@ -260,6 +265,10 @@ TEST_CASE("Choice::view_scores: a model's scores reach the policy when the glimp
   ScoreRecorder last;
   fx.run(scored, ep, last, T, rollout::Decode::last_step, false);
   CHECK(last.had == std::vector<bool>(T - 1, false));
+  NeedsScores needs;
+  fx.run(scored, ep, needs, T, rollout::Decode::never, false);
+  CHECK(needs.had == std::vector<bool>(T - 1, true));
+  CHECK(needs.seen[1] == ep.steps[1].view_scores);
   Linear plain = initialised<Linear>(7);
   rollout::Rollout<CmG, A, double, Linear> plain_ep;
   ScoreRecorder none;

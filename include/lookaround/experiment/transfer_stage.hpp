@@ -102,7 +102,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
   for (std::size_t i = 0; i < task_data.train.size() && (!ts.head_items || i < ts.head_items); ++i)
     head_items.push_back(i);
   const DatasetSplit<G> head_train = task_data.train.select(head_items);
-  std::optional<transfer::TaskModel<G, A, float>> task_model;
+  std::optional<transfer::TaskModel<G, A, float, M>> task_model;
   if (!tasks.empty()) {
     task_model.emplace(ex.rnd_actions(), tasks);
     transfer::HeadTrainingOptions ho;
@@ -112,7 +112,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
     ho.seed = s.train.seed;
     say("model A heads", timed([&] { task_model->fit(head_train, task_data.val, mean, ho); }));
   }
-  transfer::TaskModel<G, A, float>* a = task_model ? &*task_model : nullptr;
+  transfer::TaskModel<G, A, float, M>* a = task_model ? &*task_model : nullptr;
 
   // One evaluation: the task columns on the test split, the pose columns on its first viewgrids.
   transfer::TransferOptions to;

@@ -28,12 +28,24 @@ struct Choice {
 ///   static constexpr bool learned;  true when its actions are the model's (policy gradient
 ///                                   applies to them), false for rule-based motions;
 ///   static constexpr bool needs_logits;  true when choose() reads choice.logits;
-///   void choose(const Choice<Env, S>&, std::span<int> actions, Rng&);  one action per item.
+///   void choose(const Choice<Env, S>&, std::span<int> actions, Rng&);  one action per item;
+/// and may provide
+///   static constexpr bool needs_view_scores;  true when choose() reads choice.view_scores
+///                                   (Rollout then decodes every glimpse but the last).
 template <class P, class Env, class S>
 concept ExplorationPolicy = requires(P& p, const Choice<Env, S>& c, std::span<int> out, Rng& rng) {
   { P::learned } -> std::convertible_to<bool>;
   { P::needs_logits } -> std::convertible_to<bool>;
   p.choose(c, out, rng);
 };
+
+/// Whether a policy reads Choice::view_scores (P::needs_view_scores, false when absent).
+template <class P>
+constexpr bool needs_view_scores() {
+  if constexpr (requires { P::needs_view_scores; })
+    return static_cast<bool>(P::needs_view_scores);
+  else
+    return false;
+}
 
 }  // namespace lookaround::policies

@@ -145,7 +145,10 @@ struct Rollout {
       proprio_tensor(env, proprio);
       const bool last = t == T - 1;
       const bool heads = !last && (o.learn_policy || Policy::needs_logits);
-      const bool decode = o.decode == Decode::every_step || (last && o.decode == Decode::last_step);
+      // A policy that reads the model's view scores needs every glimpse but the last decoded.
+      const bool decode = o.decode == Decode::every_step ||
+                          (last && o.decode == Decode::last_step) ||
+                          (policies::needs_view_scores<Policy>() && !last && !o.random_motion);
       if (t == 0) zero = model.zero_state(B);
       // Eager: the previous glimpse's DECODE buffers are free again (the last glimpse's, at
       // t = 0, from the previous run), so this glimpse reuses them instead of its own set.
