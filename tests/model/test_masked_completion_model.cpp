@@ -253,6 +253,43 @@ TEST_CASE("MaskedCompletionModel's eager decoder gradient equals the one backwar
   }
 }
 
+TEST_CASE("MaskedCompletionModel: Rollout's eager swaps of decode and prediction keep the gradient",
+          "[model][mae]") {
+  // Rollout's eager reconstruction hands glimpse t the previous glimpse's decoder cache and
+  // prediction buffers (std::swap) before its step, and runs backward_decoder right after it.
+  Rng rng(9);
+  MModel m({}, small_arch());
+  m.reset_parameters(rng);
+  m.set_training(true);
+  const Episode ep = make_episode(3, 2, rng);
+  std::vector<MModel::StepCache> caches;
+  episode_loss(m, ep, caches);
+  for (auto* p : m.parameters()) p->zero_grad();
+  episode_backward(m, ep, caches);
+  std::vector<nn::Tensor<double>> lazy;
+  for (auto* p : m.parameters()) lazy.push_back(p->grad);
+  for (auto* p : m.parameters()) p->zero_grad();
+  std::vector<MModel::StepCache> steps(3);
+  const auto zero = m.zero_state(2);
+  nn::Tensor<double> dp, dh, dc;
+  for (std::size_t t = 0; t < 3; ++t) {
+    auto& spare = steps[t == 0 ? 2 : t - 1];
+    std::swap(steps[t].decode, spare.decode);
+    std::swap(steps[t].prediction, spare.prediction);
+    m.step(ep.views[t], ep.proprio[t], static_cast<int>(t), t == 0 ? zero : steps[t - 1].state,
+           steps[t]);
+    nn::mse_loss(steps[t].prediction, ep.target, dp, 1.0);
+    m.backward_decoder(steps[t], dp);
+  }
+  for (int t = 2; t >= 0; --t)
+    m.backward_step(steps[t], nullptr, &ep.r_logits[t], &ep.r_value[t], dh, dc);
+  std::size_t k = 0;
+  for (auto* p : m.parameters()) {
+    CAPTURE(p->name);
+    CHECK((p->grad - lazy[k++]).cwiseAbs().maxCoeff() < 1e-10);
+  }
+}
+
 TEST_CASE("MaskedCompletionModel learns to reconstruct a small synthetic set", "[model][mae]") {
   // Eight viewgrids made of smooth patterns; Adam on the reconstruction loss alone.
   using FModel = model::MaskedCompletionModel<MG, MActions, float>;

@@ -52,6 +52,10 @@ inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
 inline constexpr const char* critic_full_observation_key = "critic_full_observation";
 inline constexpr const char* pole_prior_key = "pole_prior";
 inline constexpr const char* revisit_prior_key = "revisit_prior";
+/// Which completion model wrote the weights: absent for the 2019 LookAroundModel (so its
+/// checkpoints stay as they were), "masked_completion" for masked_completion_io.hpp's.
+inline constexpr const char* model_kind_key = "model";
+inline constexpr const char* masked_completion_kind = "masked_completion";
 
 /// A real option as metadata: shortest exact decimal, so that it reads back to the same double.
 inline std::string exact_decimal(double v) {
@@ -124,6 +128,9 @@ Checkpoint<S> weights_checkpoint(const LookAroundModel<G, A, S>& model) {
 template <ViewgridGeometry G, ActionSpaceType A, class S>
 Checkpoint<S> load_weights(LookAroundModel<G, A, S>& model, const std::filesystem::path& path) {
   auto ck = load_checkpoint<S>(path, checkpoint_shape<G, A, S>());
+  if (const auto kind = ck.meta.find(model_kind_key); kind != ck.meta.end())
+    throw std::runtime_error("checkpoint " + path.string() + " holds a '" + kind->second +
+                             "' model's weights, not a 2019 LookAroundModel's");
   check_variant(model.options(), ck, "checkpoint " + path.string());
   restore_tensors(model.parameters(), ck);
   restore_tensors(model.buffers(), ck);
