@@ -2,12 +2,18 @@
 // LookAroundModel and the MaskedCompletionModel on the SUN360 and ModelNet geometries, beside each
 // other. Multiply-adds are counted from the layers' shapes (GEMMs, convolutions, attention's two
 // products); element-wise work (norms, activations, softmax, pooling) is left out. Parameter
-// counts are the models' own; the program checks its formulas against them.
+// counts are the models' own; the program checks its formulas against them. It then times one
+// training episode (batch 32, T = 4, decoding and both heads at every glimpse, forward and
+// backward) of each, the median of 5, as a ratio (a shared machine: the ratio, not the seconds).
+#include <chrono>
 #include <cstdio>
 #include <lookaround/model/look_around_model.hpp>
 #include <lookaround/model/masked_completion_model.hpp>
+#include <lookaround/nn/mse_loss.hpp>
 #include <stdexcept>
 #include <string>
+#include <support/timing.hpp>
+#include <vector>
 
 using namespace lookaround;
 
@@ -87,6 +93,42 @@ long long mae_parameters(const model::MaskedCompletionOptions& a) {
          Ed * G::channels * p * p + G::channels * p * p;
 }
 
+// Seconds of one training episode: T glimpses forward (random views and motions), the MSE at
+// every glimpse and random logit and value gradients, backward through time.
+template <class Model>
+double episode_seconds(Model& m, int B, int T, Rng& rng) {
+  using G = typename Model::geometry;
+  using Tensor = nn::Tensor<float>;
+  std::vector<typename Model::StepCache> caches(static_cast<std::size_t>(T));
+  std::vector<Tensor> views, proprio;
+  for (int t = 0; t < T; ++t) {
+    Tensor v(B, G::view_size), p(B, 4);
+    for (Eigen::Index k = 0; k < v.size(); ++k) v.data()[k] = static_cast<float>(uniform01(rng));
+    for (int b = 0; b < B; ++b)
+      p.row(b) << 0, static_cast<float>(t > 0), static_cast<float>(b % G::elevations),
+          static_cast<float>(t % G::azimuths);
+    views.push_back(v);
+    proprio.push_back(p);
+  }
+  const Tensor target = Tensor::Zero(B, G::grid_size);
+  const Tensor d_logits = Tensor::Constant(B, paper_actions::size, 1e-3f);
+  const Tensor d_value = Tensor::Constant(B, 1, 1e-3f);
+  std::vector<double> runs;
+  for (int rep = 0; rep < 5; ++rep) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto zero = m.zero_state(B);
+    for (int t = 0; t < T; ++t)
+      m.step(views[t], proprio[t], t, t == 0 ? zero : caches[t - 1].state, caches[t]);
+    Tensor dp, dh, dc;
+    for (int t = T - 1; t >= 0; --t) {
+      nn::mse_loss(caches[t].prediction, target, dp, 1.0);
+      m.backward_step(caches[t], &dp, &d_logits, &d_value, dh, dc);
+    }
+    runs.push_back(bench::seconds_since(t0));
+  }
+  return bench::median(runs);
+}
+
 template <ViewgridGeometry G>
 void report(const char* name, int T) {
   model::LookAroundModel<G> paper;
@@ -114,6 +156,16 @@ void report(const char* name, int T) {
       " %d tokens per view\n",
       model::MaskedCompletionModel<G>::hidden, a.depth, a.heads, a.decoder_embed, a.decoder_depth,
       a.patch, mae.tokens_per_view());
+  Rng rng(1);
+  paper.reset_parameters(rng);
+  mae.reset_parameters(rng);
+  paper.set_training(true);
+  mae.set_training(true);
+  const double sp = episode_seconds(paper, 32, T, rng), sm = episode_seconds(mae, 32, T, rng);
+  std::printf(
+      "          training episode (batch 32, T = %d, forward + backward): 2019 %.3f s, "
+      "MAE %.3f s (x%.2f)\n",
+      T, sp, sm, sm / sp);
 }
 
 }  // namespace

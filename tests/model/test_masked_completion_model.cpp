@@ -173,6 +173,8 @@ TEST_CASE("MaskedCompletionModel: shapes, names, parts, view scores", "[model][m
     nn::Tensor<double> decoded;
     m.decode(trained.state, decoded);
     CHECK((decoded - trained.prediction).cwiseAbs().maxCoeff() < 1e-12);
+    m.step(ep.views[0], ep.proprio[0], 0, zero, trained, {false, true, true, false});
+    CHECK(trained.view_scores.size() == 0);  // not decoded: no scores from the previous use
   }
   SECTION("bad input and unsupported options are refused with a message") {
     MModel::StepCache c;

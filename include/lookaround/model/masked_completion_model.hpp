@@ -82,7 +82,8 @@ class MaskedCompletionModel {
     Tensor prediction;  ///< (batch, N*M*C*H*W), agent frame
     Tensor logits;      ///< (batch, A)
     Tensor value;       ///< (batch, 1)
-    /// (batch, N*M), agent frame, when the step decoded: AME's attention entropy per view.
+    /// (batch, N*M), agent frame, when the step decoded (else empty): AME's attention entropy
+    /// per view.
     Tensor view_scores;
     /// The decoder's gradient for the encoded tokens when backward_decoder ran, else empty.
     Tensor d_encoded;
@@ -174,6 +175,7 @@ class MaskedCompletionModel {
         shift_revisit_logits<G, Actions>(options_.revisit_prior, proprio, c.logits);
     }
     if (parts.critic) head(critic_, c.act_input, c.value, c.critic, keep);
+    if (!parts.decode) c.view_scores.resize(0, 0);  // no stale scores from an earlier use
     if (parts.decode)
       decoder_.forward(c.encoded, c.state.views, c.prediction, keep ? c.decode : scratch_,
                        &c.view_scores);
