@@ -13,6 +13,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "lookaround/model/checkpoint.hpp"
 #include "lookaround/model/completion_model.hpp"
@@ -53,6 +55,9 @@ inline constexpr const char* act_on_azimuth_key = "act_on_azimuth";
 inline constexpr const char* critic_full_observation_key = "critic_full_observation";
 inline constexpr const char* pole_prior_key = "pole_prior";
 inline constexpr const char* revisit_prior_key = "revisit_prior";
+/// Which completion model wrote the weights: absent for the 2019 LookAroundModel (so its
+/// checkpoints stay as they were), e.g. "masked_completion" for MaskedCompletionModel's.
+inline constexpr const char* model_kind_key = "model";
 
 /// A real option as metadata: shortest exact decimal, so that it reads back to the same double.
 inline std::string exact_decimal(double v) {
@@ -108,12 +113,51 @@ void check_variant(const ModelOptions& o, const Checkpoint<S>& ck, const std::st
                              " (its policy learned with the prior it acts with)");
 }
 
+/// What a checkpoint records of the model beside its weights and requires of the model that
+/// loads it: a model other than the 2019 network provides `checkpoint_identity()`, metadata
+/// entries naming it (model_kind_key) and its sizes; the 2019 model has none, so its
+/// checkpoints stay as they were.
+template <class M>
+std::vector<std::pair<std::string, std::string>> checkpoint_identity(const M& model) {
+  if constexpr (requires { model.checkpoint_identity(); })
+    return model.checkpoint_identity();
+  else
+    return {};
+}
+
+/// Throws unless the checkpoint was written by the kind of model that loads it, with its sizes.
+template <class M, class S>
+void check_identity(const M& model, const Checkpoint<S>& ck, const std::string& where) {
+  const auto want = checkpoint_identity(model);
+  const auto kind = ck.meta.find(model_kind_key);
+  const std::string made_by =
+      kind == ck.meta.end() ? "a 2019 LookAroundModel's" : "a '" + kind->second + "' model's";
+  if (want.empty()) {
+    if (kind != ck.meta.end())
+      throw std::runtime_error(where + " holds " + made_by +
+                               " weights, not a 2019 LookAroundModel's");
+    return;
+  }
+  for (const auto& [key, value] : want) {
+    const auto it = ck.meta.find(key);
+    const std::string made = it == ck.meta.end() ? "none" : it->second;
+    if (made == value) continue;
+    if (key == model_kind_key)
+      throw std::runtime_error(where + " holds " + made_by + " weights, not a '" + value +
+                               "' model's");
+    throw std::runtime_error(where + ": made with " + key + " = " + made + ", the model has " +
+                             value);
+  }
+}
+
 /// A model's parameters and buffers, in a checkpoint made for its geometry and actions.
-/// Any CompletionModel's: its parameters' names tell the models apart.
+/// Any CompletionModel's: its checkpoint_identity() and its parameters' names tell the models
+/// apart.
 template <CompletionModel M, class S = typename M::Scalar>
 Checkpoint<S> weights_checkpoint(const M& model) {
   Checkpoint<S> ck;
   ck.shape = checkpoint_shape<typename M::geometry, typename M::actions, S>();
+  for (const auto& [key, value] : checkpoint_identity(model)) ck.meta[key] = value;
   store_variant(model.options(), ck);
   auto& m = const_cast<M&>(model);  // the lists are read, not changed
   store_tensors(m.parameters(), ck);
@@ -127,6 +171,7 @@ template <CompletionModel M, class S = typename M::Scalar>
 Checkpoint<S> load_weights(M& model, const std::filesystem::path& path) {
   auto ck =
       load_checkpoint<S>(path, checkpoint_shape<typename M::geometry, typename M::actions, S>());
+  check_identity(model, ck, "checkpoint " + path.string());
   check_variant(model.options(), ck, "checkpoint " + path.string());
   restore_tensors(model.parameters(), ck);
   restore_tensors(model.buffers(), ck);
@@ -137,11 +182,10 @@ Checkpoint<S> load_weights(M& model, const std::filesystem::path& path) {
 /// `to` keeps: e.g. an asymmetric critic (ModelOptions::critic_full_observation, a wider
 /// critic and its panorama branch) starting phase 2 from a one-view model, whose critic never
 /// trained. Any other tensor of another shape is an error.
-template <ViewgridGeometry G, ActionSpaceType A, class S>
-void copy_weights(const LookAroundModel<G, A, S>& from, LookAroundModel<G, A, S>& to,
-                  std::initializer_list<Part> except = {}) {
+template <CompletionModel M>
+void copy_weights(const M& from, M& to, std::initializer_list<Part> except = {}) {
   const auto ck = weights_checkpoint(from);
-  nn::ParameterList<S> list;
+  nn::ParameterList<typename M::Scalar> list;
   for (Part part :
        {Part::sense, Part::fuse, Part::aggregate, Part::act, Part::critic, Part::decode}) {
     if (std::find(except.begin(), except.end(), part) != except.end()) continue;
@@ -183,8 +227,8 @@ std::array<double, C> stored_mean(const Checkpoint<S>& ck) {
 }
 
 /// Writes the model's parameters and buffers (and `mean` when given) to `path`.
-template <ViewgridGeometry G, ActionSpaceType A, class S, std::size_t C = G::channels>
-void save_weights(const std::filesystem::path& path, const LookAroundModel<G, A, S>& model,
+template <CompletionModel M, std::size_t C = M::geometry::channels>
+void save_weights(const std::filesystem::path& path, const M& model,
                   const std::array<double, C>* mean = nullptr) {
   auto ck = weights_checkpoint(model);
   if (mean) store_mean(*mean, ck);
