@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <lookaround/model/completion_model.hpp>
+#include <lookaround/model/look_around_model.hpp>
 #include <lookaround/model/masked_completion_model.hpp>
 #include <lookaround/nn/mse_loss.hpp>
 #include <lookaround/optim/adam.hpp>
@@ -346,3 +348,11 @@ TEST_CASE("MaskedCompletionModel learns to reconstruct a small synthetic set", "
   CHECK(after <
         0.5 * static_cast<double>(target.squaredNorm()) / static_cast<double>(target.size()));
 }
+
+// The rival plugs into every consumer the 2019 network does, with view scores for AME's policy.
+static_assert(lookaround::model::CompletionModel<
+              lookaround::model::MaskedCompletionModel<lookaround::Geometry<2, 4, 8, 8, 1>>>);
+static_assert(lookaround::model::HasViewScores<
+              lookaround::model::MaskedCompletionModel<lookaround::Geometry<2, 4, 8, 8, 1>>>);
+static_assert(!lookaround::model::HasViewScores<
+              lookaround::model::LookAroundModel<lookaround::Geometry<2, 4, 8, 8, 1>>>);

@@ -25,9 +25,8 @@ namespace lookaround::model {
 ///                 the glimpse), `prediction` ((batch, grid_size), the viewgrid in the agent's
 ///                 frame, when the step decoded), `logits` ((batch, A) when ACT ran), `value`
 ///                 ((batch, 1) when the critic ran), `parts` (the StepParts it ran with),
-///                 `decode` (the decoder's caches, swappable: an eager rollout hands one set
-///                 from glimpse to glimpse) and `dh_decoded` (backward_decoder's gradient for
-///                 h, empty after step());
+///                 and `decode` (the decoder's caches, swappable: an eager rollout hands one
+///                 set from glimpse to glimpse);
 ///   using Panorama;  the asymmetric critic's encoding of an episode's viewgrids;
 ///   const ModelOptions& options() const;  frame (known_elevation) and critic variant;
 ///   State zero_state(Eigen::Index batch) const;  the state before the first glimpse;
@@ -37,7 +36,7 @@ namespace lookaround::model {
 ///                 = nullptr);  the same glimpse backward (null: no gradient for that output),
 ///                 dh/dc carry the recurrent gradient in and out, parameter gradients add up;
 ///   void backward_decoder(cache&, d_prediction);  the decoder's backward right after its step
-///                 (the eager rollout), leaving the gradient for h in cache.dh_decoded;
+///                 (the eager rollout), keeping its gradient in the cache for backward_step;
 ///   void encode_panorama(grids, Panorama&);  void backward_panorama(const Panorama&, d);
 ///   void decode(const State&, Tensor& prediction);  inference decoding of a state;
 ///   nn::ParameterList<Scalar> parameters(), parameters(Part), buffers();  named as in a
@@ -60,7 +59,6 @@ concept CompletionModel = ViewgridGeometry<typename M::geometry> &&
   { cc.prediction } -> std::convertible_to<const typename M::Tensor&>;
   { cc.logits } -> std::convertible_to<const typename M::Tensor&>;
   { cc.value } -> std::convertible_to<const typename M::Tensor&>;
-  { cc.dh_decoded } -> std::convertible_to<const typename M::Tensor&>;
   { cc.parts } -> std::convertible_to<StepParts>;
   std::swap(c.decode, c.decode);
   { cm.options() } -> std::convertible_to<const ModelOptions&>;
