@@ -14,7 +14,9 @@
 #include <lookaround/experiment/experiment.hpp>
 #include <lookaround/experiment/multi_run.hpp>
 #include <lookaround/experiment/recipes.hpp>
+#include <lookaround/model/masked_completion_model.hpp>
 #include <thread>
+#include <type_traits>
 #include "example_host.hpp"
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
 #include <lookaround/adapters/model_weights.hpp>
@@ -188,44 +190,60 @@ int run_example(int argc, char** argv, const std::string& name, const std::strin
             "the training split has " + std::to_string(data.train.train.size()) +
             " viewgrids, fewer than a batch of " + std::to_string(t.batch_size));
       if (data.test.empty()) throw std::runtime_error("there are no test viewgrids");
-      experiment::Experiment<G> ex(s);
+      // The completion model is a type: the experiment is instantiated once per --model value.
+      const auto with_model = [&]<class M>(std::type_identity<M>) -> evaluation::Results {
+        experiment::Experiment<G, paper_actions, M> ex(s);
 #ifdef LOOKAROUND_HAVE_MPI
-      experiment::check_same_job(world, data.train, data.test);  // before any work
-      ex.set_communicator(world);
-      if (world.root())
-        std::fprintf(stderr, "%s: %d rank(s) x %d thread(s)\n", name.c_str(), world.size(),
-                     thread_count());
+        experiment::check_same_job(world, data.train, data.test);  // before any work
+        ex.set_communicator(world);
+        if (world.root())
+          std::fprintf(stderr, "%s: %d rank(s) x %d thread(s)\n", name.c_str(), world.size(),
+                       thread_count());
 #endif
-      if (ex.communicator().root())  // rank 0 alone prints
-        std::fprintf(stderr,
-                     "%s: %zu train / %zu val viewgrids, testing on %zu (%s); data in %.1f s\n",
-                     name.c_str(), data.train.train.size(), data.train.val.size(), data.test.size(),
-                     data.test_description.c_str(), data_seconds);
+        if (ex.communicator().root())  // rank 0 alone prints
+          std::fprintf(stderr,
+                       "%s: %zu train / %zu val viewgrids, testing on %zu (%s); data in %.1f s\n",
+                       name.c_str(), data.train.train.size(), data.train.val.size(),
+                       data.test.size(), data.test_description.c_str(), data_seconds);
 #ifdef LOOKAROUND_HAVE_SAFETENSORS
-      // --init-from also takes a safetensors file (e.g. one converted from the published code).
-      if (!s.init_from.empty())
-        ex.initialize_with([path = s.init_from](auto& m) {
-          const auto w = adapters::load_model_weights(m, path);
-          std::fprintf(stderr, "--init-from: %s (%s)\n", path.string().c_str(), w.format.c_str());
-          for (const auto& note : w.notes) std::fprintf(stderr, "--init-from: %s\n", note.c_str());
-        });
+        // --init-from also takes a safetensors file (e.g. one converted from the published code),
+        // which holds the 2019 network's weights.
+        if constexpr (std::is_same_v<M, model::LookAroundModel<G, paper_actions, float>>) {
+          if (!s.init_from.empty())
+            ex.initialize_with([path = s.init_from](auto& m) {
+              const auto w = adapters::load_model_weights(m, path);
+              std::fprintf(stderr, "--init-from: %s (%s)\n", path.string().c_str(),
+                           w.format.c_str());
+              for (const auto& note : w.notes)
+                std::fprintf(stderr, "--init-from: %s\n", note.c_str());
+            });
+        } else if (s.init_from.extension() == ".safetensors") {
+          throw std::runtime_error("--init-from " + s.init_from.string() +
+                                   ": safetensors files hold the 2019 network's weights; --model " +
+                                   s.completion_model + " starts from its own checkpoints");
+        }
 #else
-      if (s.init_from.extension() == ".safetensors")
-        throw std::runtime_error("--init-from " + s.init_from.string() +
-                                 ": safetensors files need a build with nlohmann-json3-dev "
-                                 "(LOOKAROUND_WITH_SAFETENSORS)");
+        if (s.init_from.extension() == ".safetensors")
+          throw std::runtime_error("--init-from " + s.init_from.string() +
+                                   ": safetensors files need a build with nlohmann-json3-dev "
+                                   "(LOOKAROUND_WITH_SAFETENSORS)");
 #endif
-      std::function<Dataset<G>()> transfer_data;
-      if (data.transfer) transfer_data = [&] { return data.transfer(flags.quick()); };
-      ex.add_seconds("data", data_seconds);
-      const evaluation::Results r = ex.run(data.train, data.test, transfer_data);
-      if (!ranks->root()) return r;
-      std::printf("\nwall time: data %.0f s", data_seconds);
-      for (const auto& [stage, sec] : ex.seconds())
-        if (stage != "data") std::printf(", %s %.0f s", stage.c_str(), sec);
-      std::printf("\nrun folder: %s\n", s.out.string().c_str());
-      if (host) host->runs.emplace_back(s.out, r);
-      return r;
+        std::function<Dataset<G>()> transfer_data;
+        if (data.transfer) transfer_data = [&] { return data.transfer(flags.quick()); };
+        ex.add_seconds("data", data_seconds);
+        const evaluation::Results r = ex.run(data.train, data.test, transfer_data);
+        if (!ranks->root()) return r;
+        std::printf("\nwall time: data %.0f s", data_seconds);
+        for (const auto& [stage, sec] : ex.seconds())
+          if (stage != "data") std::printf(", %s %.0f s", stage.c_str(), sec);
+        std::printf("\nrun folder: %s\n", s.out.string().c_str());
+        if (host) host->runs.emplace_back(s.out, r);
+        return r;
+      };
+      if (s.completion_model == "mae")
+        return with_model(
+            std::type_identity<model::MaskedCompletionModel<G, paper_actions, float>>{});
+      return with_model(std::type_identity<model::LookAroundModel<G, paper_actions, float>>{});
     };
     const experiment::MultiRunOutput summary_output{ranks, &std::cout};
     const std::vector<int> budgets = flags.budgets();

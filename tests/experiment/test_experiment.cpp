@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <lookaround/experiment/experiment.hpp>
+#include <lookaround/model/masked_completion_model.hpp>
 #include <lookaround/io/json.hpp>
 #include <sstream>
 
@@ -226,5 +227,40 @@ TEST_CASE("the transfer table lists every row of the evaluation, from the one me
   want.insert(std::find(want.begin(), want.end(), "lookaround"), "supervised");
   want.push_back("true viewgrid (pose floor)");
   CHECK(rows == want);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("the masked completion model runs the whole protocol, attention-entropy among its rows") {
+  using Mae = model::MaskedCompletionModel<XG, paper_actions, float>;
+  const auto dir = fresh_dir("lookaround_tiny_mae");
+  Dataset<XG> data = tiny_data();
+  data.test = tiny_split(2, 5);
+  auto s = tiny_settings("tiny", dir);
+  s.completion_model = "mae";
+  s.transfer = experiment::TransferSettings::quick();
+  s.transfer.head_items = 8;
+  s.transfer.supervised_batch = 4;
+  experiment::Experiment<XG, paper_actions, Mae> ex(s);
+  const auto r = ex.run(data, data.test.viewgrids);
+  // one-view, rnd-actions, three heuristics, AME's, lookaround and its two sidekicks
+  REQUIRE(r.names().size() == 9);
+  CHECK(r.names()[5] == "attention-entropy");
+  for (const auto& name : r.names()) {
+    CAPTURE(name);
+    CHECK(std::isfinite(r.at(name).average));
+    CHECK(r.at(name).average > 0);
+  }
+  const auto json = parse_json(slurp(dir / "transfer.json"), "transfer.json");
+  std::vector<std::string> rows;
+  for (const auto& m : json.find("methods")->array) rows.push_back(m.find("name")->string);
+  CHECK(std::count(rows.begin(), rows.end(), "attention-entropy") == 1);
+  const auto run = experiment::read_run_record(dir / "run.json");
+  CHECK(run.at("settings/completion_model") == "\"mae\"");
+  // Its checkpoints are the rival's: it loads them, the 2019 network refuses them by name.
+  Mae mae;
+  CHECK_NOTHROW(model::load_weights(mae, dir / "lookaround_best.ckpt"));
+  model::LookAroundModel<XG> paper;
+  CHECK_THROWS_WITH(model::load_weights(paper, dir / "lookaround_best.ckpt"),
+                    Catch::Contains("'masked_completion' model's weights"));
   std::filesystem::remove_all(dir);
 }

@@ -118,7 +118,7 @@ class Experiment : public Stages<G, A, M> {
     methods_.back().glimpses = 1;
     add("rnd-actions", MethodKind::random, rnd_, policies::RandomPolicy{},
         [this](const Dataset<G>& d) { this->train_rnd_actions(d, rnd_); });
-    for (auto& [name, policy] : heuristics<G>(mean_)) {
+    for (auto& [name, policy] : heuristics<G, M>(mean_)) {
       if (!s_.own_baseline_models) {  // moves its own way on rnd-actions' model
         add(name, MethodKind::heuristic, rnd_, policy, {});
         continue;

@@ -7,10 +7,13 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "lookaround/model/completion_model.hpp"
+#include "lookaround/policies/attention_entropy_policy.hpp"
 #include "lookaround/policies/horizon_sweep_policy.hpp"
 #include "lookaround/policies/large_action_policy.hpp"
 #include "lookaround/policies/learned_policy.hpp"
@@ -25,11 +28,14 @@ inline const std::string spl_demo = "lookaround+spl-demo";
 inline const std::string rnd_rewards = "lookaround+rnd-rewards";
 /// Asymmetric actor-critic: the critic also sees the whole viewgrid during training.
 inline const std::string asymm_ac = "asymm-ac";
+/// AME's glimpses (policies::AttentionEntropyPolicy), a row of models with view scores.
+inline const std::string attention_entropy = "attention-entropy";
 
 /// How a row moves: one of the exploration policy classes (policies/).
 using MethodPolicy =
     std::variant<policies::RandomPolicy, policies::LargeActionPolicy, policies::PeekSaliencyPolicy,
-                 policies::HorizonSweepPolicy, policies::LearnedPolicy>;
+                 policies::HorizonSweepPolicy, policies::LearnedPolicy,
+                 policies::AttentionEntropyPolicy>;
 
 /// What a row is, for the stages that treat kinds apart (the episode pictures' rival is the best
 /// heuristic; the transfer table puts its supervised row before the learned ones).
@@ -50,13 +56,19 @@ struct Method {
 };
 
 /// The heuristic baselines in table order, each with its policy (`mean`: the data's channel
-/// mean, which peek-saliency scores views against).
-template <ViewgridGeometry G>
+/// mean, which peek-saliency scores views against); attention-entropy last when the model M
+/// scores views (model::HasViewScores).
+template <ViewgridGeometry G, class M = void>
 std::vector<std::pair<std::string, MethodPolicy>> heuristics(
     const std::array<double, G::channels>& mean) {
-  return {{"large-action", policies::LargeActionPolicy{}},
-          {"peek-saliency", policies::PeekSaliencyPolicy({mean.begin(), mean.end()})},
-          {"horizon-sweep", policies::HorizonSweepPolicy{}}};
+  std::vector<std::pair<std::string, MethodPolicy>> rows = {
+      {"large-action", policies::LargeActionPolicy{}},
+      {"peek-saliency", policies::PeekSaliencyPolicy({mean.begin(), mean.end()})},
+      {"horizon-sweep", policies::HorizonSweepPolicy{}}};
+  if constexpr (!std::is_void_v<M>)
+    if constexpr (model::HasViewScores<M>)
+      rows.emplace_back(attention_entropy, policies::AttentionEntropyPolicy{});
+  return rows;
 }
 
 /// Calls f with a fresh copy of the row's policy (its concrete type), so a policy's caches

@@ -180,7 +180,7 @@ std::vector<std::pair<std::string, std::map<std::string, double>>> run_transfer(
       so.iterations = ts.pose_supervised_iterations;
       so.batch_size = std::min(so.batch_size, 16);
       transfer::train_supervised_policy<G, A, float>(
-          policy, head_train, mean, transfer::pose_reward<G, A, float>(), true, so);
+          policy, head_train, mean, transfer::pose_reward<G, A, float, M>(), true, so);
       for (const auto& [k, v] : scores(policy, greedy, T, false, true)) sup[k] = v;
     }
   });
