@@ -194,6 +194,12 @@ TEST_CASE("cli11: --model picks the completion model, 2019 unless given", "[cli1
   CHECK(parse("").completion_model == "2019");
   CHECK(parse("--model mae").completion_model == "mae");
   CHECK(error_of("--model vit") == "--model must be 2019 or mae, got 'vit'");
+  // A program's bf16 DECODE (the objects recipe's) gives way; asked for, it is refused.
+  ExperimentSettings bf16;
+  bf16.model.precision = nn::Precision::bf16;
+  CHECK(parse("", nullptr, bf16).model.precision == nn::Precision::bf16);
+  CHECK(parse("--model mae", nullptr, bf16).model.precision == nn::Precision::fp32);
+  CHECK(error_of("--model mae --bf16").find("runs in fp32") != std::string::npos);
 }
 
 TEST_CASE("cli11: bad values name their flag", "[cli11]") {

@@ -222,6 +222,12 @@ class ExperimentFlags {
     if (v("model") != "2019" && v("model") != "mae")
       throw std::invalid_argument("--model must be 2019 or mae, got '" + v("model") + "'");
     s.completion_model = v("model");
+    if (s.completion_model == "mae") {  // its layers have no bf16 kernels: a recipe's gives way
+      if (on("bf16") || (given("precision") && v("precision") == "bf16"))
+        throw std::invalid_argument(
+            "--precision bf16 is the 2019 network's DECODE; --model mae runs in fp32");
+      s.model.precision = s.model.act_precision = nn::Precision::fp32;
+    }
     if (given("stopping")) {
       const auto list = stopping::ThresholdList::parse(v("stopping"), "--stopping");
       s.stopping.run = true;
