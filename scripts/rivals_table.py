@@ -4,7 +4,8 @@ table): per dataset, model and method, the test error x1000 and the adversarial-
 (mean and standard deviation over the seeds), the error as RMSE on a 0-255 scale (the rivals'
 metric, 255 * sqrt(MSE), for orientation only: their data and splits differ), every transfer
 column, and the seconds of training the row's model took (its stages' wall time, the shared
-one-view stage included; a heuristic on rnd-actions' model counts rnd-actions').
+one-view stage included; a heuristic on rnd-actions' model counts rnd-actions'; lookaround
+counts the share of rnd-actions' epochs it branches off after, the random-motion warm-up).
 
 Each FOLDER is a run folder or a `--seeds` folder (seed_<s>/ inside, each seed counted once);
 give one `--runs NAME 2019-FOLDER MAE-FOLDER` per dataset.
@@ -47,13 +48,17 @@ def one_run(run, methods):
     if transfer_file.exists():
         for m in json.loads(transfer_file.read_text())["methods"]:
             transfer[m["name"]] = {k: v for k, v in m["scores"].items() if not k.endswith("_sem")}
+    settings = record["settings"]
+    # lookaround branches off rnd-actions after its shared warm-up epochs: their share counts.
+    shared = seconds.get("rnd-actions", 0) * settings["warmup_epochs"] / max(1, settings["rnd_epochs"])
     out = {}
     for m in methods:
         if m not in results:
             raise SystemExit(f"{run}: results.json has no row '{m}'")
         out[m] = {"error": results[m]["average"], "adversarial": results[m]["adversarial"],
                   "seconds": seconds.get("one-view", 0) + sum(seconds.get(s, 0)
-                                                              for s in OWN_STAGE[m]),
+                                                              for s in OWN_STAGE[m]) +
+                  (shared if m == "lookaround" else 0),
                   "transfer": transfer.get(m, {}),
                   "seed": record["settings"]["train.seed"],
                   "model": record["settings"].get("completion_model", "\"2019\"").strip('"')}
