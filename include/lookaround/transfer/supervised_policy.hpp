@@ -9,7 +9,6 @@
 #include <span>
 #include <stdexcept>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "lookaround/core/shuffle.hpp"
@@ -84,10 +83,10 @@ EpisodeReward<G, A, S, M> pose_reward() {
 /// Returns the mean reward of every iteration. `decode_last`: the reward reads the model's
 /// reconstruction.
 template <ViewgridGeometry G, ActionSpaceType A, class S, model::CompletionModel M>
-std::vector<double> train_supervised_policy(
-    M& policy_model, const DatasetSplit<G>& train, const std::array<double, G::channels>& mean,
-    const std::type_identity_t<EpisodeReward<G, A, S, M>>& reward, bool decode_last,
-    const SupervisedOptions& o) {
+std::vector<double> train_supervised_policy(M& policy_model, const DatasetSplit<G>& train,
+                                            const std::array<double, G::channels>& mean,
+                                            const EpisodeReward<G, A, S, M>& reward,
+                                            bool decode_last, const SupervisedOptions& o) {
   using Env = LookAroundEnv<G, A, S>;
   using Tensor = nn::Tensor<S>;
   using model::Part;
