@@ -31,12 +31,13 @@ def runs(folder):
 
 
 def mean_sd(values):
+    """Mean, sample sd and count of the values given (None: that run has no such figure)."""
     values = [v for v in values if v is not None]
     if not values:
-        return None, None
+        return None, None, 0
     m = sum(values) / len(values)
     sd = math.sqrt(sum((v - m) ** 2 for v in values) / (len(values) - 1)) if len(values) > 1 else 0
-    return m, sd
+    return m, sd, len(values)
 
 
 def one_run(run, methods):
@@ -65,9 +66,11 @@ def one_run(run, methods):
     return out
 
 
-def fmt(m, sd, digits=2):
+def fmt(m, sd, n, digits=2):
     if m is None:
         return "-"
+    if n == 1:
+        return f"{m:.{digits}f} (1 run)"
     return f"{m:.{digits}f} ± {sd:.{digits}f}"
 
 
@@ -89,7 +92,7 @@ def table(name, folders):
                 columns = keys
             e = mean_sd([x["error"] for x in rows])
             a = mean_sd([x["adversarial"] for x in rows])
-            rmse = 255 * math.sqrt(e[0] / 1000) if e[0] is not None else None
+            rmse = 255 * math.sqrt(e[0] / 1000)
             t = [fmt(*mean_sd([x["transfer"].get(k) for x in rows])) for k in columns]
             s = mean_sd([x["seconds"] for x in rows])
             body.append(f"| {model} | {m} | {fmt(*e)} | {fmt(*a)} | {rmse:.1f} | " +
