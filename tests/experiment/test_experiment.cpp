@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <lookaround/experiment/experiment.hpp>
-#include <lookaround/model/masked_completion_model.hpp>
 #include <lookaround/io/json.hpp>
+#include <lookaround/model/masked_completion_model.hpp>
 #include <sstream>
 
 using namespace lookaround;

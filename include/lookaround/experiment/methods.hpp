@@ -32,10 +32,9 @@ inline const std::string asymm_ac = "asymm-ac";
 inline const std::string attention_entropy = "attention-entropy";
 
 /// How a row moves: one of the exploration policy classes (policies/).
-using MethodPolicy =
-    std::variant<policies::RandomPolicy, policies::LargeActionPolicy, policies::PeekSaliencyPolicy,
-                 policies::HorizonSweepPolicy, policies::LearnedPolicy,
-                 policies::AttentionEntropyPolicy>;
+using MethodPolicy = std::variant<policies::RandomPolicy, policies::LargeActionPolicy,
+                                  policies::PeekSaliencyPolicy, policies::HorizonSweepPolicy,
+                                  policies::LearnedPolicy, policies::AttentionEntropyPolicy>;
 
 /// What a row is, for the stages that treat kinds apart (the episode pictures' rival is the best
 /// heuristic; the transfer table puts its supervised row before the learned ones).
