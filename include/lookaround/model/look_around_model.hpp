@@ -9,6 +9,7 @@
 
 #include "lookaround/geometry/action_space.hpp"
 #include "lookaround/model/critic_fuse.hpp"
+#include "lookaround/model/head_input.hpp"
 #include "lookaround/model/image_encoder.hpp"
 #include "lookaround/model/model_options.hpp"
 #include "lookaround/model/pole_prior.hpp"
@@ -32,11 +33,10 @@ class LookAroundModel {
   using Tensor = nn::Tensor<S>;
   using State = typename nn::LSTM<S>::State;
   static constexpr int hidden = 256;
-  static constexpr int proprio_features = 3;  ///< (d_elev, d_azim, elevation)
+  static constexpr int proprio_features = head_proprio_features;  ///< (d_elev, d_azim, elevation)
   static constexpr int act_features = hidden + proprio_features + 1;  ///< [h, proprio, t]
-  /// ACT's and the critic's input width: [h, proprio, t], or [h, proprio, azimuth, t] (the
-  /// published column order) with ModelOptions::act_on_azimuth.
-  static int act_width(const ModelOptions& o) { return act_features + (o.act_on_azimuth ? 1 : 0); }
+  /// ACT's and the critic's input width (model/head_input.hpp).
+  static int act_width(const ModelOptions& o) { return head_input_width(hidden, o); }
   /// The critic's: ACT's, or, seeing the viewgrid, [h, proprio, azimuth, t, panorama].
   static int critic_width(const ModelOptions& o) {
     return o.critic_full_observation ? act_features + 1 + CriticFuse<G, S>::out_features
@@ -162,21 +162,11 @@ class LookAroundModel {
       lstm_.forward_step(c.fused, prev, c.state);
     const Tensor& h = c.state.h;
     if (parts.act || parts.critic) {
-      c.act_input.resize(h.rows(), act_width(options_));
-      c.act_input.leftCols(hidden) = h;
-      c.act_input.middleCols(hidden, proprio_features) = proprio.leftCols(proprio_features);
-      if (options_.act_on_azimuth) c.act_input.col(hidden + 3) = proprio.col(3);
-      c.act_input.rightCols(1).setConstant(static_cast<S>(t));
-      if (!options_.act_on_elevation) c.act_input.col(hidden + 2).setZero();
-      if (!options_.act_on_time) c.act_input.rightCols(1).setZero();
+      assemble_head_input(options_, h, proprio, t, c.act_input);
     }
     if (parts.act) {
       act_.forward(c.act_input, c.logits, c.act);
-      if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
-      if (options_.pole_prior != 0)
-        shift_pole_logits<G, Actions>(options_.pole_prior, proprio, c.logits);
-      if (options_.revisit_prior != 0)
-        shift_revisit_logits<G, Actions>(options_.revisit_prior, proprio, c.logits);
+      shape_logits<G, Actions>(options_, proprio, c.logits);
     }
     if (parts.critic && options_.critic_full_observation) {
       c.critic_input.resize(h.rows(), critic_width(options_));
@@ -221,7 +211,7 @@ class LookAroundModel {
     bool any_head = false;
     if (d_logits && c.parts.act) {
       g_logits_ = *d_logits;
-      if (options_.temperature != 1.0) g_logits_ /= static_cast<S>(options_.temperature);
+      scale_logit_gradient(options_, g_logits_);
       act_.backward(g_logits_, &g_head_, c.act);
       g_act_in_ += g_head_;
       any_head = true;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "lookaround/geometry/action_space.hpp"
+#include "lookaround/model/head_input.hpp"
 #include "lookaround/model/mae_decoder.hpp"
 #include "lookaround/model/mae_encoder.hpp"
 #include "lookaround/model/model_options.hpp"
@@ -60,9 +61,9 @@ class MaskedCompletionModel {
   using Scalar = S;
   using Tensor = nn::Tensor<S>;
   static constexpr int hidden = 128;  ///< E, the tokens' and h's width
-  static constexpr int proprio_features = 3;
+  static constexpr int proprio_features = head_proprio_features;
   static constexpr int act_features = hidden + proprio_features + 1;
-  static int act_width(const ModelOptions& o) { return act_features + (o.act_on_azimuth ? 1 : 0); }
+  static int act_width(const ModelOptions& o) { return head_input_width(hidden, o); }
   static int critic_width(const ModelOptions& o) { return act_width(o); }
 
   /// The state after a glimpse: h (batch, E), the token memory c (batch, L*E) and the view of
@@ -181,14 +182,11 @@ class MaskedCompletionModel {
     else
       encoder_.forward(c.state.c, c.encoded);
     pool(c.encoded, c.state.h);
-    if (parts.act || parts.critic) act_input(c.state.h, proprio, t, c.act_input);
+    if (parts.act || parts.critic)
+      assemble_head_input(options_, c.state.h, proprio, t, c.act_input);
     if (parts.act) {
       head(act_, c.act_input, c.logits, c.act, keep);
-      if (options_.temperature != 1.0) c.logits /= static_cast<S>(options_.temperature);
-      if (options_.pole_prior != 0)
-        shift_pole_logits<G, Actions>(options_.pole_prior, proprio, c.logits);
-      if (options_.revisit_prior != 0)
-        shift_revisit_logits<G, Actions>(options_.revisit_prior, proprio, c.logits);
+      shape_logits<G, Actions>(options_, proprio, c.logits);
     }
     if (parts.critic) head(critic_, c.act_input, c.value, c.critic, keep);
     if (!parts.decode) c.view_scores.resize(0, 0);  // no stale scores from an earlier use
@@ -228,7 +226,7 @@ class MaskedCompletionModel {
     bool any_head = false;
     if (d_logits && c.parts.act) {
       g_out_ = *d_logits;
-      if (options_.temperature != 1.0) g_out_ /= static_cast<S>(options_.temperature);
+      scale_logit_gradient(options_, g_out_);
       act_.backward(g_out_, &g_head_, c.act);
       g_in_ += g_head_;
       any_head = true;
@@ -363,15 +361,6 @@ class MaskedCompletionModel {
     h.setZero(z.rows(), hidden);
     for (Eigen::Index j = 0; j < L; ++j) h += z.middleCols(j * hidden, hidden);
     h /= static_cast<S>(L);
-  }
-  void act_input(const Tensor& h, const Tensor& proprio, int t, Tensor& in) const {
-    in.resize(h.rows(), act_width(options_));
-    in.leftCols(hidden) = h;
-    in.middleCols(hidden, proprio_features) = proprio.leftCols(proprio_features);
-    if (options_.act_on_azimuth) in.col(hidden + 3) = proprio.col(3);
-    in.rightCols(1).setConstant(static_cast<S>(t));
-    if (!options_.act_on_elevation) in.col(hidden + 2).setZero();
-    if (!options_.act_on_time) in.rightCols(1).setZero();
   }
   static void head(PolicyHead<S>& h, const Tensor& x, Tensor& y, typename PolicyHead<S>::Cache& c,
                    bool keep) {
