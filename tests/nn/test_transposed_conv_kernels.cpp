@@ -9,6 +9,8 @@
 #include <lookaround/nn/conv_transpose2d.hpp>
 #include <lookaround/nn/conv_transpose2d_leaky_relu.hpp>
 #include <lookaround/nn/kernels/lowered_conv.hpp>
+#include <lookaround/nn/kernels/tap_conv.hpp>
+#include <lookaround/nn/kernels/tap_conv_bf16.hpp>
 #include <lookaround/nn/layer.hpp>
 #include <lookaround/nn/leaky_relu.hpp>
 #include <support/gradcheck.hpp>
@@ -114,6 +116,9 @@ TEST_CASE("ConvTranspose2d direct kernels match the lowered path on odd shapes",
       {2, 18, 16, 7, 1, 3, 0, 5, 12},  // stride 1, 7x7
       {2, 16, 16, 3, 1, 4, 0, 9, 10},  // padding beyond the kernel
       {1, 33, 40, 5, 2, 2, 1, 1, 1},   // a single input pixel, channels over one block
+      {2, 16, 20, 5, 2, 2, 1, 4, 4},   // DECODE's first: two rows per register block
+      {3, 40, 17, 5, 2, 2, 1, 2, 3},   // two rows per block, input channels in two chunks
+      {2, 16, 17, 3, 1, 1, 0, 4, 2},   // stride 1, two rows per block
   };
   for (const Shape& s : shapes) {
     INFO("shape " << s.cin << "->" << s.cout << " k" << s.kernel << " s" << s.stride << " p"
@@ -167,4 +172,69 @@ TEST_CASE("ConvTranspose2dLeakyReLU equals ConvTranspose2d then LeakyReLU",
   CHECK_THROWS_WITH(nn::ConvTranspose2dLeakyReLU<float>(
                         nn::ConvTranspose2d<float>(2, 2, 3, 2, 1, 1, 4, 4, "up"), 0.0),
                     Catch::Contains("up.weight: a fused LeakyReLU needs a positive finite slope"));
+}
+
+// Two rows per register block change which outputs share a block, not any output's sum: the
+// same bits as one row per block, with and without the input-channel chunks' partial sums.
+TEST_CASE("Tap passes: two rows per register block give one row's bits",
+          "[nn][conv_transpose2d][kernels]") {
+  namespace k = nn::kernels;
+  for (const int in_c : {16, 48}) {  // 48 x 9 taps: the packed weights span two chunks
+    for (const int step : {1, 2}) {
+      INFO("in_c " << in_c << " step " << step);
+      k::TapPass p;
+      p.rows = 4;
+      p.cols = 3;
+      p.step = step;
+      p.set_segments();
+      REQUIRE(p.tile_rows == 2);
+      const int wp = (p.wide - 1) * step + 3, hp = (p.rows - 1) * step + 3;
+      for (int ki = 0; ki < 3; ++ki)
+        for (int kj = 0; kj < 3; ++kj) {
+          p.offsets.push_back(ki * wp + kj);
+          p.weight_tap.push_back(ki * 3 + kj);
+        }
+      const k::TapShape<float> shape{in_c,   hp,    wp, 20, k::TapShape<float>::pad_channels(20),
+                                     p.rows, p.cols};
+      Rng rng(3);
+      const auto xp = random_of<float>(1, shape.padded_size(), rng);
+      const auto w = random_of<float>(in_c * 9, 20, rng);
+      std::vector<float> packed(std::size_t(in_c) * 9 * shape.out_c_pad), bias(shape.out_c_pad);
+      shape.pack(
+          p, [&](int c, int o, int t) { return w(c * 9 + t, o); }, packed.data());
+      for (int o = 0; o < 20; ++o) bias[o] = 0.01f * float(o);
+      k::TapPass one = p;
+      one.tile_rows = 1;
+      std::vector<float> y2(20 * p.rows * p.cols), y1(y2.size());
+      shape.run(p, xp.data(), packed.data(), bias.data(), y2.data(), 0.5f);
+      shape.run(one, xp.data(), packed.data(), bias.data(), y1.data(), 0.5f);
+      CHECK(y2 == y1);
+      // The reference sum in the kernels' order (input channel, then tap, from the bias).
+      double worst = 0;
+      for (int o = 0; o < 20; ++o)
+        for (int a = 0; a < p.rows; ++a)
+          for (int b = 0; b < p.cols; ++b) {
+            double v = bias[o];
+            for (int c = 0; c < in_c; ++c)
+              for (int t = 0; t < 9; ++t)
+                v += double(w(c * 9 + t, o)) *
+                     xp(0, c * shape.plane() + a * step * wp + b * step + p.offsets[t]);
+            v = v > 0 ? v : 0.5 * v;
+            worst = std::max(worst, std::abs(v - y2[(o * p.rows + a) * p.cols + b]));
+          }
+      CHECK(worst < 1e-4);
+#if LOOKAROUND_BF16_KERNELS
+      if (nn::bf16_hardware()) {
+        const k::TapShapeBf16 bf(shape);
+        std::vector<k::bf16> pairs(bf.padded_size()), packed_bf(bf.packed_size(p));
+        k::interleave_pairs(xp.data(), in_c, shape.plane(), pairs.data());
+        bf.pack(
+            p, [&](int c, int o, int t) { return w(c * 9 + t, o); }, packed_bf.data());
+        bf.run(p, pairs.data(), packed_bf.data(), bias.data(), y2.data(), 0.5f);
+        bf.run(one, pairs.data(), packed_bf.data(), bias.data(), y1.data(), 0.5f);
+        CHECK(y2 == y1);
+      }
+#endif
+    }
+  }
 }

@@ -25,16 +25,21 @@ struct TapPass {
   int rows = 0, cols = 0, step = 1;
   int row0 = 0, col0 = 0, out_step = 1;
   int seg = 1, wide = 0;        ///< outputs per register block along a row; cols rounded up to seg
+  int tile_rows = 1;            ///< rows per register block: 2 when one row fills half or less
   std::vector<int> offsets;     ///< per tap: row * wp + column in the padded plane
   std::vector<int> weight_tap;  ///< per tap: ki * k + kj, the weight entry it multiplies
 
   static constexpr int max_seg = 8;
   /// Splits cols into equal segments of at most max_seg (the last segment reads past cols into
-  /// the border, which the padded plane must cover: wide outputs per row).
+  /// the border, which the padded plane must cover: wide outputs per row). Rows of at most
+  /// max_seg / 2 outputs go two to a register block: DECODE's first up-convolution (4 x 4 per
+  /// phase) ran 4 outputs x 2 packets, too few multiply-adds per weight load and too few
+  /// independent sums to cover the multiply-add latency.
   void set_segments() {
     const int segments = std::max(1, (cols + max_seg - 1) / max_seg);
     seg = std::max(1, (cols + segments - 1) / segments);
     wide = segments * seg;
+    tile_rows = segments == 1 && 2 * seg <= max_seg && rows % 2 == 0 ? 2 : 1;
   }
   int taps() const { return static_cast<int>(offsets.size()); }
 };
@@ -138,63 +143,75 @@ struct TapShape {
   void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
                 S slope) const {
     with_constant<1, TapPass::max_seg>(p.seg, [&](auto r) {
-      run_segments<decltype(r)::value, Step>(p, xp, packed, bias, out, slope);
+      constexpr int R = decltype(r)::value;
+      if constexpr (2 * R <= TapPass::max_seg)
+        if (p.tile_rows == 2) return run_segments<R, Step, 2>(p, xp, packed, bias, out, slope);
+      run_segments<R, Step>(p, xp, packed, bias, out, slope);
     });
   }
 
-  /// Step 0 means the pass's own (runtime) step, with R == 1.
+  /// Step 0 means the pass's own (runtime) step, with R == 1. Rows: output rows per register
+  /// block (2 only for passes whose row is one segment, wide == R, and whose rows are even), so
+  /// a block holds Rows * R outputs; each output's sum runs in the same order either way.
   ///
   /// Why chunks of input channels: the packed weights of one register block of output channels
   /// (in_c * taps * block values, 300 KB for DECODE's largest) are streamed once per block of
   /// outputs; a chunk's weights stay in the L1 cache across all the pass's outputs instead. The
   /// sums of earlier chunks wait in a small channels-last buffer (rows * wide * block values).
-  template <int R, int Step>
+  template <int R, int Step, int Rows = 1>
   void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
                     S slope) const {
+    constexpr int N = Rows * R;  // outputs per register block
     const int step = Step > 0 ? Step : p.step, taps = p.taps();
     const int* offsets = p.offsets.data();
-    const Eigen::Index out_plane = Eigen::Index{out_h} * out_w;
+    const Eigen::Index out_plane = Eigen::Index{out_h} * out_w, row_step = Eigen::Index{step} * wp;
     const int seg = Step > 0 ? R : 1, wide = Step > 0 ? p.wide : p.cols;
     const int chunk = std::max(1, chunk_bytes / std::max(1, taps * block * int(sizeof(S))));
     S* partial = chunk < in_c
                      ? scratch<buffer::TapPartialSums, S>(Eigen::Index{p.rows} * wide * block)
                      : nullptr;
-    alignas(64) S tile[R * block];
+    alignas(64) S tile[N * block];
     for (int cb = 0; cb < out_c_pad; cb += block)
       for (int c0 = 0; c0 < in_c; c0 += chunk) {
         const int c1 = std::min(in_c, c0 + chunk);
-        for (int a = 0; a < p.rows; ++a)
+        for (int a = 0; a < p.rows; a += Rows)
           for (int x0 = 0; x0 < wide; x0 += seg) {
+            // With Rows == 2, wide == R: the next row's sums follow this row's.
             S* sums = partial ? partial + (Eigen::Index{a} * wide + x0) * block : nullptr;
-            Packet acc[R][vectors];
+            Packet acc[N][vectors];
             for (int v = 0; v < vectors; ++v) {
               const Packet b = bias ? V::load(bias + cb + v * lanes) : V::zero();
-              for (int r = 0; r < R; ++r)
+              for (int r = 0; r < N; ++r)
                 acc[r][v] = c0 > 0 ? V::load(sums + r * block + v * lanes) : b;
             }
             const S* wr = packed + Eigen::Index{c0} * taps * out_c_pad + cb;
-            const S* base = xp + c0 * plane() + Eigen::Index{a} * step * wp + x0 * step;
+            const S* base = xp + c0 * plane() + Eigen::Index{a} * row_step + x0 * step;
             for (int c = c0; c < c1; ++c, base += plane())
               for (int t = 0; t < taps; ++t, wr += out_c_pad) {
-                // The R broadcasts first, then one weight packet at a time: with both weight
-                // packets live across the R broadcasts, GCC 12 kept the second on the stack
+                // The N broadcasts first, then one weight packet at a time: with both weight
+                // packets live across the broadcasts, GCC 12 kept the second on the stack
                 // and reloaded it for every multiply-add (forward 1.3x slower).
                 const S* xr = base + offsets[t];
-                Packet xb[R];
-                for (int r = 0; r < R; ++r) xb[r] = V::broadcast(xr[r * step]);
+                Packet xb[N];
+                for (int g = 0; g < Rows; ++g)
+                  for (int r = 0; r < R; ++r)
+                    xb[g * R + r] = V::broadcast(xr[g * row_step + r * step]);
                 for (int v = 0; v < vectors; ++v) {
                   const Packet wv = V::load(wr + v * lanes);
-                  for (int r = 0; r < R; ++r) acc[r][v] = V::fmadd(wv, xb[r], acc[r][v]);
+                  for (int r = 0; r < N; ++r) acc[r][v] = V::fmadd(wv, xb[r], acc[r][v]);
                 }
               }
             S* dst = c1 < in_c ? sums : tile;
-            for (int r = 0; r < R; ++r)
+            for (int r = 0; r < N; ++r)
               for (int v = 0; v < vectors; ++v) V::store(dst + r * block + v * lanes, acc[r][v]);
             if (c1 < in_c) continue;
-            const Eigen::Index first =
-                Eigen::Index{p.row0 + a * p.out_step} * out_w + p.col0 + x0 * p.out_step;
-            store_tile<R>(tile, std::min(seg, p.cols - x0), std::min(block, out_c - cb), p.out_step,
-                          out_plane, out + cb * out_plane + first, slope);
+            for (int g = 0; g < Rows; ++g) {
+              const Eigen::Index first =
+                  Eigen::Index{p.row0 + (a + g) * p.out_step} * out_w + p.col0 + x0 * p.out_step;
+              store_tile<R>(tile + g * R * block, std::min(seg, p.cols - x0),
+                            std::min(block, out_c - cb), p.out_step, out_plane,
+                            out + cb * out_plane + first, slope);
+            }
           }
       }
   }

@@ -61,7 +61,10 @@ class TapShapeBf16 {
   void run_step(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
                 float slope) const {
     with_constant<1, TapPass::max_seg>(p.seg, [&](auto r) {
-      run_segments<decltype(r)::value, Step>(p, xp, packed, bias, out, slope);
+      constexpr int R = decltype(r)::value;
+      if constexpr (2 * R <= TapPass::max_seg)
+        if (p.tile_rows == 2) return run_segments<R, Step, 2>(p, xp, packed, bias, out, slope);
+      run_segments<R, Step>(p, xp, packed, bias, out, slope);
     });
   }
 
@@ -73,12 +76,14 @@ class TapShapeBf16 {
 
   /// The loop of TapShape<float>::run_segments, over channel pairs: chunks of pairs keep their
   /// packed weights in L1, earlier chunks' sums wait in fp32.
-  template <int R, int Step>
+  template <int R, int Step, int Rows = 1>
   void run_segments(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias,
                     float* out, float slope) const {
+    constexpr int N = Rows * R;  // outputs per register block
     const int step = Step > 0 ? Step : p.step, taps = p.taps();
     const int* offsets = p.offsets.data();
     const Eigen::Index plane = s_.plane(), out_plane = Eigen::Index{s_.out_h} * s_.out_w;
+    const Eigen::Index row_step = Eigen::Index{step} * s_.wp * 2;  // bf16s between a block's rows
     const int n_pairs = static_cast<int>(pairs()), pad_c = s_.out_c_pad;
     const int seg = Step > 0 ? R : 1, wide = Step > 0 ? p.wide : p.cols;
     const int chunk = std::max(1, chunk_bytes / std::max(1, taps * block * 4));
@@ -86,17 +91,17 @@ class TapShapeBf16 {
         chunk < n_pairs
             ? scratch<buffer::TapPartialSums, float>(Eigen::Index{p.rows} * wide * block)
             : nullptr;
-    alignas(64) float tile[R * block];
+    alignas(64) float tile[N * block];
     for (int cb = 0; cb < pad_c; cb += block)
       for (int q0 = 0; q0 < n_pairs; q0 += chunk) {
         const int q1 = std::min(n_pairs, q0 + chunk);
-        for (int a = 0; a < p.rows; ++a)
+        for (int a = 0; a < p.rows; a += Rows)
           for (int x0 = 0; x0 < wide; x0 += seg) {
             float* sums = partial ? partial + (Eigen::Index{a} * wide + x0) * block : nullptr;
-            __m512 acc[R][vectors];
+            __m512 acc[N][vectors];
             for (int v = 0; v < vectors; ++v) {
               const __m512 b = bias ? _mm512_loadu_ps(bias + cb + v * lanes) : _mm512_setzero_ps();
-              for (int r = 0; r < R; ++r)
+              for (int r = 0; r < N; ++r)
                 acc[r][v] = q0 > 0 ? _mm512_loadu_ps(sums + r * block + v * lanes) : b;
             }
             const bf16* wr = packed + (Eigen::Index{q0} * taps * pad_c + cb) * 2;
@@ -107,22 +112,26 @@ class TapShapeBf16 {
                 __m512bh wv[vectors];
                 for (int v = 0; v < vectors; ++v)
                   wv[v] = reinterpret_cast<__m512bh>(_mm512_loadu_si512(wr + v * lanes * 2));
-                for (int r = 0; r < R; ++r) {
-                  const __m512bh xb = reinterpret_cast<__m512bh>(load_pair(xr + r * step * 2));
-                  for (int v = 0; v < vectors; ++v)
-                    acc[r][v] = _mm512_dpbf16_ps(acc[r][v], wv[v], xb);
-                }
+                for (int g = 0; g < Rows; ++g)
+                  for (int r = 0; r < R; ++r) {
+                    const __m512bh xb =
+                        reinterpret_cast<__m512bh>(load_pair(xr + g * row_step + r * step * 2));
+                    for (int v = 0; v < vectors; ++v)
+                      acc[g * R + r][v] = _mm512_dpbf16_ps(acc[g * R + r][v], wv[v], xb);
+                  }
               }
             float* dst = q1 < n_pairs ? sums : tile;
-            for (int r = 0; r < R; ++r)
+            for (int r = 0; r < N; ++r)
               for (int v = 0; v < vectors; ++v)
                 _mm512_storeu_ps(dst + r * block + v * lanes, acc[r][v]);
             if (q1 < n_pairs) continue;
-            const Eigen::Index first =
-                Eigen::Index{p.row0 + a * p.out_step} * s_.out_w + p.col0 + x0 * p.out_step;
-            TapShape<float>::store_tile<R>(tile, std::min(seg, p.cols - x0),
-                                           std::min(block, s_.out_c - cb), p.out_step, out_plane,
-                                           out + cb * out_plane + first, slope);
+            for (int g = 0; g < Rows; ++g) {
+              const Eigen::Index first =
+                  Eigen::Index{p.row0 + (a + g) * p.out_step} * s_.out_w + p.col0 + x0 * p.out_step;
+              TapShape<float>::store_tile<R>(tile + g * R * block, std::min(seg, p.cols - x0),
+                                             std::min(block, s_.out_c - cb), p.out_step, out_plane,
+                                             out + cb * out_plane + first, slope);
+            }
           }
       }
   }
