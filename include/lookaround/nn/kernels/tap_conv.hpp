@@ -95,11 +95,13 @@ struct TapShape {
 
   /// Runs pass p on the padded input xp with its packed weights (bias: out_c_pad values, or
   /// null), each output v stored as v > 0 ? v : slope * v (a fused LeakyReLU; 1: none).
-  void run(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
-           S slope = S(1)) const {
-    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope);
-    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope);
-    run_segments<1, 0>(p, xp, packed, bias, out, slope);  // other strides: one output at a time
+  /// only_block >= 0: that register block of output channels alone.
+  void run(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out, S slope = S(1),
+           int only_block = -1) const {
+    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope, only_block);
+    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope, only_block);
+    run_segments<1, 0>(p, xp, packed, bias, out, slope,
+                       only_block);  // other strides: one output at a time
   }
 
   /// Stores a finished register tile, R outputs along a row times `channels` output channels
@@ -140,13 +142,14 @@ struct TapShape {
   using Packet = typename V::Reg;
 
   template <int Step>
-  void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
-                S slope) const {
+  void run_step(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out, S slope,
+                int only_block) const {
     with_constant<1, TapPass::max_seg>(p.seg, [&](auto r) {
       constexpr int R = decltype(r)::value;
       if constexpr (2 * R <= TapPass::max_seg)
-        if (p.tile_rows == 2) return run_segments<R, Step, 2>(p, xp, packed, bias, out, slope);
-      run_segments<R, Step>(p, xp, packed, bias, out, slope);
+        if (p.tile_rows == 2)
+          return run_segments<R, Step, 2>(p, xp, packed, bias, out, slope, only_block);
+      run_segments<R, Step>(p, xp, packed, bias, out, slope, only_block);
     });
   }
 
@@ -159,8 +162,8 @@ struct TapShape {
   /// outputs; a chunk's weights stay in the L1 cache across all the pass's outputs instead. The
   /// sums of earlier chunks wait in a small channels-last buffer (rows * wide * block values).
   template <int R, int Step, int Rows = 1>
-  void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out,
-                    S slope) const {
+  void run_segments(const TapPass& p, const S* xp, const S* packed, const S* bias, S* out, S slope,
+                    int only_block) const {
     constexpr int N = Rows * R;  // outputs per register block
     const int step = Step > 0 ? Step : p.step, taps = p.taps();
     const int* offsets = p.offsets.data();
@@ -171,7 +174,9 @@ struct TapShape {
                      ? scratch<buffer::TapPartialSums, S>(Eigen::Index{p.rows} * wide * block)
                      : nullptr;
     alignas(64) S tile[N * block];
-    for (int cb = 0; cb < out_c_pad; cb += block)
+    const int cb_lo = only_block < 0 ? 0 : only_block * block;
+    const int cb_hi = only_block < 0 ? out_c_pad : cb_lo + block;
+    for (int cb = cb_lo; cb < cb_hi; cb += block)
       for (int c0 = 0; c0 < in_c; c0 += chunk) {
         const int c1 = std::min(in_c, c0 + chunk);
         for (int a = 0; a < p.rows; a += Rows)

@@ -50,21 +50,22 @@ class TapShapeBf16 {
 
   /// As TapShape<float>::run.
   void run(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
-           float slope = 1.0f) const {
-    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope);
-    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope);
-    run_segments<1, 0>(p, xp, packed, bias, out, slope);
+           float slope = 1.0f, int only_block = -1) const {
+    if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope, only_block);
+    if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope, only_block);
+    run_segments<1, 0>(p, xp, packed, bias, out, slope, only_block);
   }
 
  private:
   template <int Step>
   void run_step(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias, float* out,
-                float slope) const {
+                float slope, int only_block) const {
     with_constant<1, TapPass::max_seg>(p.seg, [&](auto r) {
       constexpr int R = decltype(r)::value;
       if constexpr (2 * R <= TapPass::max_seg)
-        if (p.tile_rows == 2) return run_segments<R, Step, 2>(p, xp, packed, bias, out, slope);
-      run_segments<R, Step>(p, xp, packed, bias, out, slope);
+        if (p.tile_rows == 2)
+          return run_segments<R, Step, 2>(p, xp, packed, bias, out, slope, only_block);
+      run_segments<R, Step>(p, xp, packed, bias, out, slope, only_block);
     });
   }
 
@@ -78,7 +79,7 @@ class TapShapeBf16 {
   /// packed weights in L1, earlier chunks' sums wait in fp32.
   template <int R, int Step, int Rows = 1>
   void run_segments(const TapPass& p, const bf16* xp, const bf16* packed, const float* bias,
-                    float* out, float slope) const {
+                    float* out, float slope, int only_block) const {
     constexpr int N = Rows * R;  // outputs per register block
     const int step = Step > 0 ? Step : p.step, taps = p.taps();
     const int* offsets = p.offsets.data();
@@ -92,7 +93,9 @@ class TapShapeBf16 {
             ? scratch<buffer::TapPartialSums, float>(Eigen::Index{p.rows} * wide * block)
             : nullptr;
     alignas(64) float tile[N * block];
-    for (int cb = 0; cb < pad_c; cb += block)
+    const int cb_lo = only_block < 0 ? 0 : only_block * block;
+    const int cb_hi = only_block < 0 ? pad_c : cb_lo + block;
+    for (int cb = cb_lo; cb < cb_hi; cb += block)
       for (int q0 = 0; q0 < n_pairs; q0 += chunk) {
         const int q1 = std::min(n_pairs, q0 + chunk);
         for (int a = 0; a < p.rows; a += Rows)

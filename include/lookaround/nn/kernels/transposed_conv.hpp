@@ -77,7 +77,9 @@ class DirectTransposedConv {
   Precision precision() const { return precision_; }
 
   /// WRITES image_b = the transposed convolution of grid_b plus bias, for `batch` samples, each
-  /// value v stored as v > 0 ? v : slope * v (a fused LeakyReLU; slope 1: none).
+  /// value v stored as v > 0 ? v : slope * v (a fused LeakyReLU; slope 1: none). Each register
+  /// block of output channels runs all phases before the next block: the phases fill alternate
+  /// values of the same cache lines, which then stay in the core's cache between them.
   void run_forward(const S* w, const S* bias, const S* grid, Eigen::Index batch, S* image,
                    S slope = S(1)) const {
     const int kk = g_.kernel * g_.kernel, cols = g_.channels * kk;
@@ -99,9 +101,10 @@ class DirectTransposedConv {
       S* xp = scratch<buffer::PaddedImage, S>(up_.padded_size());
       up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
       if (rounds()) round_operands(xp, up_.padded_size());
-      for (std::size_t p = 0; p < phases_.size(); ++p)
-        up_.run(phases_[p], xp, packed + packed_at_[p], padded_bias, image + b * image_stride(),
-                slope);
+      for (int block = 0; block < up_.out_c_pad / TapShape<S>::block; ++block)
+        for (std::size_t p = 0; p < phases_.size(); ++p)
+          up_.run(phases_[p], xp, packed + packed_at_[p], padded_bias, image + b * image_stride(),
+                  slope, block);
     });
   }
 
@@ -298,10 +301,12 @@ class DirectTransposedConv {
         up_.pad_image(grid + b * grid_stride(), g_.grid_h, g_.grid_w, top_, left_, xp);
         bf16* pairs = scratch<buffer::PaddedImageBf16, bf16>(bf.padded_size());
         interleave_pairs(xp, up_.in_c, up_.plane(), pairs);
-        const bf16* weights = packed;
-        for (const TapPass& p : phases_) {
-          bf.run(p, pairs, weights, padded_bias, image + b * image_stride(), slope);
-          weights += bf.packed_size(p);
+        for (int block = 0; block < up_.out_c_pad / TapShapeBf16::block; ++block) {
+          const bf16* weights = packed;
+          for (const TapPass& p : phases_) {
+            bf.run(p, pairs, weights, padded_bias, image + b * image_stride(), slope, block);
+            weights += bf.packed_size(p);
+          }
         }
       });
     }
