@@ -77,6 +77,7 @@ def torch_median_seconds(step, threads, min_run_seconds=0.2, runs=5):
     """Median seconds per call of step() with `threads` intra-op threads, after a warm-up.
     Each timed run repeats step() for at least min_run_seconds."""
     torch.set_num_threads(threads)
+    step()  # warm-up, as lookaround_bench_train_step's three untimed iterations
     start = time.perf_counter()
     step()
     step()

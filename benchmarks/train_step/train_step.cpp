@@ -46,7 +46,14 @@ Macs forward_macs() {
   return m;
 }
 
-// The median time of `repeats` training iterations on data, after one that sizes the buffers.
+// Iterations before the timed ones. The first sizes the buffers; the next two still ran 4 to 9 %
+// slower than every later one (0.385, 0.385, 0.370 s against 0.351 to 0.378 for the next 27 at
+// e1636f5+1), as glibc raises its mmap threshold only after large blocks are freed, so early
+// iterations map and fault in fresh pages. A training run does thousands of iterations.
+constexpr int warm_up = 3;
+bool trace = false;  // --trace: every timed iteration's seconds on stderr
+
+// The median time of `repeats` training iterations on data, after warm_up untimed ones.
 double time_iterations(const Dataset<G>& data, nn::Precision precision, int repeats) {
   Rng rng(1);
   model::ModelOptions mo;
@@ -59,12 +66,14 @@ double time_iterations(const Dataset<G>& data, nn::Precision precision, int repe
   trainer.set_mean(data.mean());
   std::vector<std::size_t> items(32);
   for (std::size_t i = 0; i < 32; ++i) items[i] = i;
-  trainer.iteration(data.train, items, 0);  // warm-up: buffers reach their size
+  for (int w = 0; w < warm_up; ++w) trainer.iteration(data.train, items, 0);
   std::vector<double> seconds;
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
     trainer.iteration(data.train, items, 0);
     seconds.push_back(bench::seconds_since(t0));
+    if (trace)
+      std::fprintf(stderr, "%s iteration %.4f s\n", nn::to_string(precision), seconds.back());
   }
   return bench::median(seconds);
 }
@@ -77,19 +86,23 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a == "--help") {
       std::puts(
-          "usage: lookaround_bench_train_step [--repeats N] [--no-peak] [--bf16]\n"
-          "  Times one training iteration (B=32, T=4, sun360) and one act-only glimpse.\n"
+          "usage: lookaround_bench_train_step [--repeats N] [--no-peak] [--bf16] [--trace]\n"
+          "  Times one training iteration (B=32, T=4, sun360; the median of N, default 7,\n"
+          "  after 3 untimed) and one act-only glimpse.\n"
           "  --bf16: also times the iteration with DECODE's up-convolutions in bf16, in the\n"
           "  same process, alternating with fp32 so both see the same machine load, and the\n"
           "  act-only glimpse with SENSE's convolutions in bf16 (ModelOptions::act_precision)\n"
           "  --no-peak: skip the FP32 peak's FMA loop (e.g. under valgrind, which runs it for\n"
-          "  many minutes)");
+          "  many minutes)\n"
+          "  --trace: print every timed iteration's seconds to stderr");
       return 0;
     }
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--no-peak") {
       measure_peak = false;
+    } else if (a == "--trace") {
+      trace = true;
     } else if (a == "--bf16") {
       bf16 = true;
     } else {

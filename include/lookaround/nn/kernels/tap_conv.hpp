@@ -62,23 +62,34 @@ struct TapShape {
 
   /// Copies an in_c x h x w image into xp at (top, left) of each zero-bordered plane.
   void pad_image(const S* image, int h, int w, int top, int left, S* xp) const {
-    std::fill(xp, xp + padded_size(), S(0));
-    for (int c = 0; c < in_c; ++c)
-      for (int y = 0; y < h; ++y)
-        std::copy(image + (Eigen::Index{c} * h + y) * w, image + (Eigen::Index{c} * h + y + 1) * w,
-                  xp + c * plane() + Eigen::Index{y + top} * wp + left);
+    pad_rows(h, w, top, left, xp,
+             [&](Eigen::Index at, S* dst) { std::copy(image + at, image + at + w, dst); });
   }
 
   /// As pad_image, of g = dy where y > 0 and slope * dy elsewhere: the input gradient of a
   /// LeakyReLU(slope > 0) from its output y, whose sign is its input's.
   void pad_masked(const S* dy, const S* y, S slope, int h, int w, int top, int left, S* xp) const {
-    std::fill(xp, xp + padded_size(), S(0));
-    for (int c = 0; c < in_c; ++c)
+    pad_rows(h, w, top, left, xp, [&](Eigen::Index at, S* dst) {
+      for (int q = 0; q < w; ++q) dst[q] = y[at + q] > S(0) ? dy[at + q] : dy[at + q] * slope;
+    });
+  }
+
+  /// Zeroes the border of each plane of xp and has row(at, dst) write the w values of image
+  /// row `at` (an offset into the in_c x h x w image) at dst. Only the border is zeroed: filling
+  /// every plane first wrote DECODE's padded inputs twice (a fortieth of a training step).
+  template <class Row>
+  void pad_rows(int h, int w, int top, int left, S* xp, Row&& row) const {
+    for (int c = 0; c < in_c; ++c) {
+      S* const first = xp + c * plane();
+      S* zero_from = first;  // the border runs from here to the next row's image values
       for (int r = 0; r < h; ++r) {
-        const Eigen::Index at = (Eigen::Index{c} * h + r) * w;
-        S* dst = xp + c * plane() + Eigen::Index{r + top} * wp + left;
-        for (int q = 0; q < w; ++q) dst[q] = y[at + q] > S(0) ? dy[at + q] : dy[at + q] * slope;
+        S* dst = first + Eigen::Index{r + top} * wp + left;
+        std::fill(zero_from, dst, S(0));
+        row((Eigen::Index{c} * h + r) * w, dst);
+        zero_from = dst + w;
       }
+      std::fill(zero_from, first + plane(), S(0));
+    }
   }
 
   /// Packs the weights of a pass, (in_c * taps) x out_c_pad: weight(c, o, tap) gives the entry
