@@ -48,7 +48,7 @@ Macs forward_macs() {
 
 // Iterations before the timed ones. The first sizes the buffers; the next two still ran 4 to 9 %
 // slower than every later one (0.385, 0.385, 0.370 s against 0.351 to 0.378 for the next 27 at
-// e1636f5+1), as glibc raises its mmap threshold only after large blocks are freed, so early
+// c2fb9fd), as glibc raises its mmap threshold only after large blocks are freed, so early
 // iterations map and fault in fresh pages. A training run does thousands of iterations.
 constexpr int warm_up = 3;
 bool trace = false;  // --trace: every timed iteration's seconds on stderr
