@@ -75,8 +75,8 @@ struct TapShape {
   }
 
   /// Zeroes the border of each plane of xp and has row(at, dst) write the w values of image
-  /// row `at` (an offset into the in_c x h x w image) at dst. Only the border is zeroed: filling
-  /// every plane first wrote DECODE's padded inputs twice (a fortieth of a training step).
+  /// row `at` (an offset into the in_c x h x w image) at dst. Only the border is zeroed:
+  /// filling every plane first wrote most of each padded input twice.
   template <class Row>
   void pad_rows(int h, int w, int top, int left, S* xp, Row&& row) const {
     for (int c = 0; c < in_c; ++c) {
@@ -111,8 +111,8 @@ struct TapShape {
            int only_block = -1) const {
     if (p.step == 1) return run_step<1>(p, xp, packed, bias, out, slope, only_block);
     if (p.step == 2) return run_step<2>(p, xp, packed, bias, out, slope, only_block);
-    run_segments<1, 0>(p, xp, packed, bias, out, slope,
-                       only_block);  // other strides: one output at a time
+    // Other strides: one output at a time.
+    run_segments<1, 0>(p, xp, packed, bias, out, slope, only_block);
   }
 
   /// Stores a finished register tile, R outputs along a row times `channels` output channels
@@ -130,6 +130,20 @@ struct TapShape {
         const S v = tile[r * block + o];
         at[o * out_plane + r * out_step] = v > S(0) ? v : v * slope;
       }
+  }
+
+  /// store_tile for each of the Rows rows of a finished register block of pass p (R outputs
+  /// each, from output row a and column x0 of the pass): `valid` outputs per row, `channels`
+  /// output channels, block_out the output at the block's first channel.
+  template <int R, int Rows>
+  static void store_rows(const TapPass& p, const S* tile, int a, int x0, int valid, int channels,
+                         int out_w, Eigen::Index out_plane, S* block_out, S slope) {
+    for (int g = 0; g < Rows; ++g) {
+      const Eigen::Index first =
+          Eigen::Index{p.row0 + (a + g) * p.out_step} * out_w + p.col0 + x0 * p.out_step;
+      store_tile<R>(tile + g * R * block, valid, channels, p.out_step, out_plane, block_out + first,
+                    slope);
+    }
   }
 
   /// dwt[(c * k*k + tap), o] += sum over the n samples and outputs (a, b) of
@@ -221,13 +235,9 @@ struct TapShape {
             for (int r = 0; r < N; ++r)
               for (int v = 0; v < vectors; ++v) V::store(dst + r * block + v * lanes, acc[r][v]);
             if (c1 < in_c) continue;
-            for (int g = 0; g < Rows; ++g) {
-              const Eigen::Index first =
-                  Eigen::Index{p.row0 + (a + g) * p.out_step} * out_w + p.col0 + x0 * p.out_step;
-              store_tile<R>(tile + g * R * block, std::min(seg, p.cols - x0),
-                            std::min(block, out_c - cb), p.out_step, out_plane,
-                            out + cb * out_plane + first, slope);
-            }
+            store_rows<R, Rows>(p, tile, a, x0, std::min(seg, p.cols - x0),
+                                std::min(block, out_c - cb), out_w, out_plane, out + cb * out_plane,
+                                slope);
           }
       }
   }

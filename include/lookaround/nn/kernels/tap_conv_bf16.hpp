@@ -128,13 +128,9 @@ class TapShapeBf16 {
               for (int v = 0; v < vectors; ++v)
                 _mm512_storeu_ps(dst + r * block + v * lanes, acc[r][v]);
             if (q1 < n_pairs) continue;
-            for (int g = 0; g < Rows; ++g) {
-              const Eigen::Index first =
-                  Eigen::Index{p.row0 + (a + g) * p.out_step} * s_.out_w + p.col0 + x0 * p.out_step;
-              TapShape<float>::store_tile<R>(tile + g * R * block, std::min(seg, p.cols - x0),
-                                             std::min(block, s_.out_c - cb), p.out_step, out_plane,
-                                             out + cb * out_plane + first, slope);
-            }
+            TapShape<float>::store_rows<R, Rows>(p, tile, a, x0, std::min(seg, p.cols - x0),
+                                                 std::min(block, s_.out_c - cb), s_.out_w,
+                                                 out_plane, out + cb * out_plane, slope);
           }
       }
   }
